@@ -63,7 +63,7 @@ fn bad_inputs_name_the_field_and_exit_2() {
             "poisson_ratio",
         ),
         (
-            r#"{"scene": {"jet_on_block": {}}, "numerics": {"cfl": 1.5}, "end_time_us": 1}"#,
+            r#"{"scene": {"jet_on_block": {}}, "numerics": {"cfl": 6}, "end_time_us": 1}"#,
             "cfl",
         ),
         (

@@ -192,6 +192,38 @@ fn a_failing_job_does_not_stop_the_others() {
 }
 
 #[test]
+fn an_unstable_job_is_recorded_without_metrics() {
+    let d = tempfile::tempdir().unwrap();
+    let mut st = small("with_unstable");
+    st["axes"] = json!({ "velocity_m_s": [885] });
+    st["base"]["end_time_us"] = json!(1.0);
+    // Far above the stable Courant number: energy grows ~90 % in 3 steps.
+    st["extra_jobs"] = json!([{ "velocity_m_s": 885, "parameters": { "numerics.cfl": 3.0 } }]);
+    let f = write(d.path(), "u.json", &st.to_string());
+    let db = d.path().join("store.sqlite");
+    let o = jetcut(&["run", s(&f), "--db", s(&db), "--threads", "1"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let rows = query_json(
+        &db,
+        &[
+            "--columns",
+            "status,error,peak_water_pressure_pa,cut_depth_mm",
+        ],
+    );
+    assert_eq!(rows.len(), 2);
+    let unstable: Vec<_> = rows.iter().filter(|r| r["status"] == "unstable").collect();
+    assert_eq!(unstable.len(), 1, "{rows:?}");
+    let u = unstable[0];
+    assert!(
+        u["error"].as_str().unwrap().contains("energy_growth"),
+        "{u}"
+    );
+    assert!(u["peak_water_pressure_pa"].is_null(), "{u}");
+    assert!(u["cut_depth_mm"].is_null(), "{u}");
+    assert!(rows.iter().any(|r| r["status"] == "done"), "{rows:?}");
+}
+
+#[test]
 fn stale_running_rows_are_rerun() {
     let d = tempfile::tempdir().unwrap();
     let mut st = small("stale");
@@ -312,8 +344,8 @@ fn bad_study_files_are_refused_before_anything_runs() {
             "axes.parameters.scene.jet_on_block.rock.poisson_ratio[1]",
         ),
         (
-            "CFL above 1",
-            with(&|v| v["axes"]["parameters"] = json!({ "numerics.cfl": [1.5] })),
+            "CFL above 5",
+            with(&|v| v["axes"]["parameters"] = json!({ "numerics.cfl": [7.5] })),
             "axes.parameters.numerics.cfl[0]",
         ),
         (

@@ -227,3 +227,127 @@ fn two_runs_on_one_store_share_the_work() {
     let rows = results(&db);
     assert!(rows.values().all(|v| v[0] == "Text(\"done\")"), "{rows:?}");
 }
+
+/// A small tmpfs of our own, unmounted on drop. `None` where mounting is not permitted.
+struct Tmpfs(std::path::PathBuf);
+
+impl Tmpfs {
+    fn mount(dir: &Path, size: &str) -> Option<Tmpfs> {
+        std::fs::create_dir_all(dir).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false);
+        ok.then(|| Tmpfs(dir.to_path_buf()))
+    }
+    fn remount(&self, options: &str) {
+        let s = Command::new("mount")
+            .args(["-o", &format!("remount,{options}")])
+            .arg(&self.0)
+            .status()
+            .unwrap();
+        assert!(s.success(), "remount {options}");
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+fn integrity(db: &Path) -> String {
+    let c = rusqlite::Connection::open_with_flags(db, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+        .unwrap();
+    c.query_row("PRAGMA integrity_check", [], |r| r.get(0))
+        .unwrap()
+}
+
+fn file_bytes(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_full_disk_and_a_read_only_store_fail_cleanly() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("s.json");
+    std::fs::write(&f, study().to_string()).unwrap();
+    let reference = d.path().join("reference.sqlite");
+    assert!(run_to_end(&f, &reference, "1").status.success());
+    let expected = results(&reference);
+    // The 12 jobs need ≈1.8 MB; 800 kB holds a few of them.
+    let Some(fs) = Tmpfs::mount(&d.path().join("small_disk"), "800k") else {
+        eprintln!("SKIPPED: cannot mount a tmpfs here (needs root, as in CI)");
+        return;
+    };
+    let db = fs.0.join("store.sqlite");
+    let o = run_to_end(&f, &db, "1");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("disk is full") && err.contains("free space"),
+        "{err}"
+    );
+    assert_eq!(integrity(&db), "ok");
+    let partial = results(&db);
+    let done: Vec<_> = partial
+        .iter()
+        .filter(|(_, v)| v[0] == "Text(\"done\")")
+        .collect();
+    assert!(!done.is_empty() && done.len() < 12, "{} done", done.len());
+    for (k, v) in &done {
+        assert_eq!(
+            Some(*v),
+            expected.get(*k),
+            "{k} stored before the disk filled"
+        );
+    }
+    eprintln!("disk full after {} of 12 jobs", done.len());
+
+    // Space again: the run resumes and ends equal to the reference, bit for bit.
+    fs.remount("size=8m");
+    let o = run_to_end(&f, &db, "1");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(integrity(&db), "ok");
+    assert_eq!(results(&db), expected);
+
+    // Read-only: writing fails with a clear error and changes no byte; reading still works.
+    fs.remount("ro");
+    let before = file_bytes(&fs.0);
+    let mut c = run_cmd(&f, &db);
+    let o = c.arg("--force").output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    // SQLite says "readonly" or, when it cannot create the -shm file, "unable to open".
+    assert!(
+        err.contains("store.sqlite") && err.contains("read-only"),
+        "{err}"
+    );
+    let q = bin()
+        .args(["query", "--db", db.to_str().unwrap(), "--columns", "status"])
+        .output()
+        .unwrap();
+    assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));
+    let listed = String::from_utf8_lossy(&q.stdout);
+    assert_eq!(
+        listed.lines().filter(|l| l.trim() == "done").count(),
+        12,
+        "{listed}"
+    );
+    assert_eq!(
+        file_bytes(&fs.0),
+        before,
+        "the read-only store's bytes changed"
+    );
+}

@@ -118,3 +118,77 @@ fn energy_guard_stops_a_run_past_its_bound() {
         ),
     }
 }
+
+/// PySPH's rubber rings (`rings.py`: annuli 30/40 mm, E = 1e7 Pa, ν = 0.3975, ρ = 1,
+/// ±0.059 c0) at a coarse 1 mm spacing: the rebound puts the rings in tension.
+fn rings(artificial_stress: bool) -> jetcut::engine::job::Job {
+    let u = 0.059 * 1e7f64.sqrt();
+    let ring = |x: f64, vx: f64, name: &str| {
+        serde_json::json!({ "name": name, "material": "rubber", "spacing_mm": 1.0,
+            "shape": { "annulus": { "center_mm": [x, 0],
+                "inner_radius_mm": 30, "outer_radius_mm": 40 } },
+            "velocity_m_s": [vx, 0] })
+    };
+    let scene: SceneSpec = serde_json::from_value(serde_json::json!({ "bodies": {
+        "materials": { "rubber": { "solid": {
+            "density_kg_m3": 1.0, "youngs_modulus_pa": 1e7, "poisson_ratio": 0.3975,
+            "failure": "none" } } },
+        "bodies": [ ring(-41.0, u, "left"), ring(41.0, -u, "right") ],
+        "time_origin": "start"
+    } }))
+    .unwrap();
+    let n = Numerics {
+        artificial_stress,
+        ..Default::default()
+    };
+    common::job(scene, n, 120.0)
+}
+
+#[test]
+fn tensile_instability_shows_without_artificial_stress_and_the_guard_catches_it() {
+    // Gray, Monaghan & Swift (2001) §5: without artificial stress the rings clump and break up
+    // in the rebound. Measured: the clumping guard trips at 56.6 µs; with it on, 120 µs run
+    // clean (the 1 mm rings pair up only at 187 µs).
+    match jetcut::engine::run_job(&rings(false), &mut |_| {}) {
+        Err(EngineError::Unstable { guard, time_us, .. }) => {
+            assert_eq!(guard, "tensile_clumping");
+            assert!(time_us < 100.0, "clumping only at {time_us} µs");
+            eprintln!("artificial stress off: tensile_clumping at {time_us:.1} µs");
+        }
+        other => panic!(
+            "expected the clumping guard, got {:?}",
+            other.map(|r| r.energy)
+        ),
+    }
+    let on = match jetcut::engine::run_job(&rings(true), &mut |_| {}) {
+        Ok(r) => r,
+        Err(e) => panic!("artificial stress on: {e}"),
+    };
+    assert!(
+        on.energy.max_growth_rel < 1e-3,
+        "energy grew {:e}",
+        on.energy.max_growth_rel
+    );
+}
+
+#[test]
+fn a_cfl_above_the_stable_limit_is_caught_by_a_guard() {
+    // Measured on the paper case: no energy growth at C = 1, 1.2 % at 1.8; from 2 on a guard
+    // must stop the run (which one depends on how the blow-up first shows).
+    for cfl in [2.0, 3.0, 5.0] {
+        let n = Numerics {
+            cfl,
+            ..Default::default()
+        };
+        let job = common::job(SceneSpec::JetOnBlock(jet(885.0, EosKind::Linear)), n, 4.2);
+        match jetcut::engine::run_job(&job, &mut |_| {}) {
+            Err(EngineError::Unstable { guard, time_us, .. }) => {
+                eprintln!("CFL {cfl}: {guard} at {time_us:.2} µs")
+            }
+            other => panic!(
+                "CFL {cfl}: expected a guard, got {:?}",
+                other.map(|r| r.energy)
+            ),
+        }
+    }
+}

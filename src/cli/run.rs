@@ -144,17 +144,20 @@ pub fn run(a: Args) -> i32 {
         Ok(o) => o,
         Err(e) => return store_fail(e),
     };
-    let mut failed = 0;
-    let mut done = 0;
+    let (mut done, mut failed, mut unstable) = (0, 0, 0);
     for (j, o) in to_run.iter().zip(&outcomes) {
         match o {
             pool::Outcome::Done { wall_s } => {
                 done += 1;
                 eprintln!("  done {}  {}  ({wall_s:.1} s)", &j.key[..12], j.label);
             }
-            pool::Outcome::Failed(m) | pool::Outcome::Unstable(m) => {
+            pool::Outcome::Failed(m) => {
                 failed += 1;
                 eprintln!("  FAIL {}  {}: {m}", &j.key[..12], j.label);
+            }
+            pool::Outcome::Unstable(m) => {
+                unstable += 1;
+                eprintln!("  UNSTABLE {}  {}: {m}", &j.key[..12], j.label);
             }
             pool::Outcome::Taken(why) => {
                 eprintln!("  skip {}  {}: {why}", &j.key[..12], j.label)
@@ -165,9 +168,10 @@ pub fn run(a: Args) -> i32 {
         }
     }
     eprintln!(
-        "study {}: {done} done, {failed} failed, {} skipped in {:.1} s on {threads} threads",
+        "study {}: {done} done, {failed} failed, {unstable} unstable, {} skipped in {:.1} s on \
+         {threads} threads",
         plan.study.name,
-        plan.jobs.len() - done - failed,
+        plan.jobs.len() - done - failed - unstable,
         started.elapsed().as_secs_f64()
     );
     let report = if a.no_report {
@@ -175,7 +179,7 @@ pub fn run(a: Args) -> i32 {
     } else {
         super::report::write(&a.db, &plan.study.name, &a.out)
     };
-    if failed > 0 || report != EXIT_OK {
+    if failed + unstable > 0 || report != EXIT_OK {
         EXIT_FAILED
     } else {
         EXIT_OK

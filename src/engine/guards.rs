@@ -3,7 +3,7 @@
 //! the job's metrics are then not a result.
 //!
 //! Every step: non-finite state and time-step collapse (in the integrator). Every
-//! `numerics.guard_every_steps` steps: particles far outside the scene, solid or fluid
+//! `numerics.guard_every_steps` steps and on the last state: particles far outside the scene, solid or fluid
 //! particles inside a wall block, a fluid and a solid particle closer than
 //! [`PENETRATION`]·Δx, intact solid particles of one body closer than [`CLUMPING`]·Δx
 //! (tensile-instability clumping), and total energy grown by more than

@@ -25,7 +25,10 @@ pub struct Numerics {
     pub kernel: Kernel,
     /// h = h_factor · Δx for each particle. Default 1.5.
     pub h_factor: f64,
-    /// Courant number C in `Δt = C min(h/(c + |v|), √(h/|a|))`, in (0, 1]. Default 0.2.
+    /// Courant number C in `Δt = C min(h/(c + |v|), √(h/|a|))`, in (0, 5]. Default 0.2.
+    /// Measured on the paper case: no energy growth up to 1.0, 5e-5 at 1.5, 1.2 % at 1.8; at 2,
+    /// 3 and 5 the guards stop the run (energy growth, wall crossing, time-step collapse).
+    /// Values above 1 exist for stability studies.
     pub cfl: f64,
     /// Fluid–solid coupling. Default `monolithic`.
     pub coupling: Coupling,
@@ -133,10 +136,10 @@ impl Numerics {
                 format!("must lie in [1, 3], got {}", n.h_factor),
             ));
         }
-        if !(n.cfl.is_finite() && n.cfl > 0.0 && n.cfl <= 1.0) {
+        if !(n.cfl.is_finite() && n.cfl > 0.0 && n.cfl <= 5.0) {
             return Err(bad(
                 "numerics.cfl",
-                format!("must lie in (0, 1], got {}", n.cfl),
+                format!("must lie in (0, 5], got {}", n.cfl),
             ));
         }
         for (f, v) in [

@@ -259,6 +259,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
             Some(tc) if t >= tc => {
                 monitor.measure(&parts, &derived, &r0, t - tc);
                 if t - tc >= end {
+                    // The last state is checked too: a short blow-up between two periodic
+                    // checks must not end as a result.
+                    guards.check(&parts, &grid, monitor.energy_growth(), t)?;
                     break;
                 }
             }

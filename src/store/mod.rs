@@ -14,12 +14,41 @@ use std::path::{Path, PathBuf};
 pub enum StoreError {
     #[error("{path}: {message}")]
     Open { path: String, message: String },
-    #[error("{path}: {source}")]
+    #[error("{path}: {source}{hint}", hint = hint(source))]
     Sql {
         path: String,
         #[source]
         source: rusqlite::Error,
     },
+}
+
+/// What the user can do about the SQLite errors a long study meets in the field.
+fn hint(e: &rusqlite::Error) -> &'static str {
+    match e.sqlite_error_code() {
+        Some(rusqlite::ErrorCode::DiskFull) => {
+            " (free space on the store's disk and run again: finished jobs are kept, the \
+             unfinished ones re-run)"
+        }
+        Some(rusqlite::ErrorCode::ReadOnly) => {
+            " (the store is read-only: `query` and `report` still read it; run into a \
+             writable store with --db)"
+        }
+        Some(rusqlite::ErrorCode::CannotOpen) => {
+            " (is the store's folder missing or read-only? `query` and `report` still read an \
+             existing store on read-only media)"
+        }
+        _ => "",
+    }
+}
+
+/// Percent-encode what a SQLite URI path cannot hold literally.
+fn uri_escape(path: &str) -> String {
+    path.chars()
+        .map(|c| match c {
+            '%' | '?' | '#' => format!("%{:02X}", c as u32),
+            c => c.to_string(),
+        })
+        .collect()
 }
 
 /// Number of migrations (the schema's `user_version` once applied).
@@ -255,7 +284,9 @@ impl Store {
         })
     }
 
-    /// Open an existing store read-only (queries and reports).
+    /// Open an existing store read-only (queries and reports). A WAL store on read-only
+    /// media whose `-shm` file is gone cannot be opened the normal way (SQLite needs to create
+    /// it); there the file is opened as `immutable`, which is right because nothing can write it.
     pub fn open_read_only(path: &Path) -> Result<Connection, StoreError> {
         let p = path.display().to_string();
         if !path.exists() {
@@ -264,25 +295,27 @@ impl Store {
                 message: "no store here (run a study first, or pass --db)".into(),
             });
         }
-        let conn = Connection::open_with_flags(
-            path,
-            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-        )
-        .map_err(|e| StoreError::Sql {
-            path: p.clone(),
-            source: e,
-        })?;
-        conn.busy_timeout(std::time::Duration::from_secs(30))
-            .map_err(|e| StoreError::Sql {
-                path: p.clone(),
-                source: e,
-            })?;
-        let version: i64 = conn
-            .pragma_query_value(None, "user_version", |r| r.get(0))
-            .map_err(|e| StoreError::Sql {
-                path: p.clone(),
-                source: e,
-            })?;
+        let sql = sql_err(path);
+        let open = |immutable: bool| -> rusqlite::Result<(Connection, i64)> {
+            let flags = OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+            let conn = if immutable {
+                let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+                let uri = format!("file:{}?immutable=1", uri_escape(&abs.to_string_lossy()));
+                Connection::open_with_flags(uri, flags | OpenFlags::SQLITE_OPEN_URI)?
+            } else {
+                Connection::open_with_flags(path, flags)?
+            };
+            conn.busy_timeout(std::time::Duration::from_secs(30))?;
+            let version = conn.pragma_query_value(None, "user_version", |r| r.get(0))?;
+            Ok((conn, version))
+        };
+        let (conn, version) = match open(false) {
+            Ok(c) => c,
+            Err(e) if e.sqlite_error_code() == Some(rusqlite::ErrorCode::CannotOpen) => {
+                open(true).map_err(|_| sql(e))?
+            }
+            Err(e) => return Err(sql(e)),
+        };
         if version < 1 {
             return Err(StoreError::Open {
                 path: p,
