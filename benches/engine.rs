@@ -43,13 +43,17 @@ fn benches(c: &mut Criterion) {
         .build(job.scene.path(), job.numerics.h_factor)
         .unwrap();
     let parts = built.particles.clone();
-    let max_h = parts.props.h.iter().fold(0.0f64, |m, &h| m.max(h));
-    let cell = Kernel::SUPPORT * max_h;
     let mut grid = CellGrid::default();
     c.bench_function("cell_list/paper_case", |b| {
         b.iter(|| {
-            grid.build(&parts.state.x, &parts.state.y, cell, built.periodic)
-                .unwrap();
+            grid.build(
+                &parts.state.x,
+                &parts.state.y,
+                &parts.props.h,
+                Kernel::SUPPORT,
+                built.periodic,
+            )
+            .unwrap();
             black_box(&grid);
         })
     });

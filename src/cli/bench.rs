@@ -1,10 +1,13 @@
 //! `jetcut bench`: engine throughput on fixed cases, with 1 thread and all threads:
 //! particle-steps and pair evaluations per second, speed-up, and peak memory per particle.
 //!
-//! Cases: the paper case (885 m/s to 4.2 µs), a large granite block (≈10⁶ particles by
-//! default) for a few steps, and PySPH's elastic rings (`rings.py`: two rubber annuli, inner
+//! Cases: the paper case (885 m/s to 4.2 µs), pairs of granite blocks of 10³, 10⁴, 10⁵ and
+//! (the large case) ≈10⁶ particles for a few steps, so the cost per particle-step can be
+//! compared across sizes, and PySPH's elastic rings (`rings.py`: two rubber annuli, inner
 //! radius 30 mm, outer 40 mm, E = 1e7 Pa, ν = 0.3975, ρ = 1 kg/m³, Δx = 0.5 mm, h = 1.5 Δx,
-//! ±0.059 c0 with c0 = √(E/ρ), artificial stress on).
+//! ±0.059 c0 with c0 = √(E/ρ), artificial stress on). The blocks and the rings run with
+//! quiescent skipping off, so their pair rates are the pair loop's throughput; the paper case
+//! and a second rings run keep the default (on) and report the fraction skipped.
 
 use super::table::{num, render};
 use super::{with_threads, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -18,6 +21,9 @@ pub struct Args {
     /// Particles of the large granite block (0 leaves the case out).
     #[arg(long, default_value_t = 1_000_000)]
     pub large_particles: u64,
+    /// Smaller granite blocks, for the cost per particle-step against size.
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+    pub sizes: Vec<u64>,
     /// Steps of the large block and of the rings.
     #[arg(long, default_value_t = 10)]
     pub steps: u64,
@@ -50,6 +56,15 @@ fn for_steps(mut j: Job, steps: u64) -> Job {
     j
 }
 
+/// Every pair evaluated: the throughput of the pair loop itself. (The blocks move rigidly at
+/// first, so with skipping almost all of their pairs would be skipped.)
+fn no_skipping() -> Numerics {
+    Numerics {
+        skip_quiescent: false,
+        ..Default::default()
+    }
+}
+
 fn cases(a: &Args) -> Vec<(String, Job)> {
     let mut v = vec![(
         "paper case 885 m/s, 4.2 µs".to_string(),
@@ -59,9 +74,13 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
             4.2,
         ),
     )];
+    let mut sizes = a.sizes.clone();
     if a.large_particles > 0 {
+        sizes.push(a.large_particles);
+    }
+    for n in sizes.into_iter().filter(|&n| n >= 2) {
         // Two granite blocks of half the particles each, meeting at 50 m/s.
-        let side = ((a.large_particles as f64 / 2.0).sqrt()).round();
+        let side = ((n as f64 / 2.0).sqrt()).round().max(1.0);
         let dx = 0.25;
         let l = side * dx;
         let block = serde_json::json!({ "bodies": {
@@ -77,8 +96,11 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
             "time_origin": "start"
         } });
         v.push((
-            format!("granite blocks, {} particles", (2.0 * side * side) as u64),
-            for_steps(job(block, Numerics::default(), 1.0), a.steps),
+            format!(
+                "granite blocks, {} particles, no skipping",
+                (2.0 * side * side) as u64
+            ),
+            for_steps(job(block, no_skipping(), 1.0), a.steps),
         ));
     }
     let c0 = (1e7f64 / 1.0).sqrt();
@@ -95,6 +117,10 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
         "bodies": [ ring(-41.0, u, "left"), ring(41.0, -u, "right") ],
         "time_origin": "start"
     } });
+    v.push((
+        "PySPH rings (2 rubber annuli), no skipping".to_string(),
+        for_steps(job(rings.clone(), no_skipping(), 1.0), a.steps * 20),
+    ));
     v.push((
         "PySPH rings (2 rubber annuli)".to_string(),
         for_steps(job(rings, Numerics::default(), 1.0), a.steps * 20),

@@ -6,7 +6,7 @@ use super::job::{
 };
 use super::kernel::Kernel;
 use super::material::Material;
-use super::particles::{Particles, Phase};
+use super::particles::{Particles, Phase, Props};
 use super::scene::BuiltScene;
 use super::scheme::{Rates, Scheme};
 use super::terms::Derived;
@@ -85,11 +85,11 @@ fn state_of(scene: &BuiltScene, parts: &Particles, d: &Derived, t: f64) -> Final
 impl<'a> Monitor<'a> {
     pub fn new(
         scene: &'a BuiltScene,
+        props: &Props,
         scheme: &'a Scheme,
         interval: f64,
         snapshot_interval: Option<f64>,
     ) -> Self {
-        let props = &scene.particles.props;
         let zone = match &scene.impact {
             Some(imp) => (0..props.len())
                 .filter(|&i| {

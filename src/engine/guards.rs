@@ -153,7 +153,7 @@ impl Guards {
                 return None;
             }
             let mut hit = None;
-            grid.for_each_candidate(i, |j| {
+            grid.for_each_candidate(i, &s.x, &s.y, |j| {
                 if hit.is_some() || j <= i || p.phase[j] == Phase::Wall {
                     return;
                 }
@@ -236,7 +236,8 @@ mod tests {
 
     fn check(p: &Particles, g: &Guards, growth: f64) -> Result<(), EngineError> {
         let mut grid = CellGrid::default();
-        grid.build(&p.state.x, &p.state.y, 3.0 * DX, None).unwrap();
+        grid.build(&p.state.x, &p.state.y, &p.props.h, 2.0, None)
+            .unwrap();
         g.check(p, &grid, growth, 1e-6)
     }
 

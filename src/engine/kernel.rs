@@ -27,20 +27,25 @@ impl Kernel {
     /// Support radius in units of h.
     pub const SUPPORT: f64 = 2.0;
 
-    /// 2D normalisation σ of `W = σ f(q)`.
+    /// 2D normalisation σ·h² (the σ of the module docs times h²).
     #[inline]
-    fn norm(self, h: f64) -> f64 {
+    fn norm_h2(self) -> f64 {
         match self {
-            Kernel::CubicSpline => 10.0 / (7.0 * PI * h * h),
-            Kernel::WendlandC2 => 7.0 / (4.0 * PI * h * h),
+            Kernel::CubicSpline => 10.0 / (7.0 * PI),
+            Kernel::WendlandC2 => 7.0 / (4.0 * PI),
         }
     }
 
-    /// Kernel value W(r, h).
     #[inline]
     pub fn w(self, r: f64, h: f64) -> f64 {
-        let q = r / h;
-        let s = self.norm(h);
+        self.w_inv(r, 1.0 / h)
+    }
+
+    /// `W(r, h)` given `1/h`; no division.
+    #[inline]
+    pub fn w_inv(self, r: f64, inv_h: f64) -> f64 {
+        let q = r * inv_h;
+        let s = self.norm_h2() * inv_h * inv_h;
         match self {
             Kernel::CubicSpline => {
                 if q < 1.0 {
@@ -63,20 +68,24 @@ impl Kernel {
         }
     }
 
-    /// `(1/r) dW/dr`, so that `∇_i W_ij = x_ij · (1/r) dW/dr` with `x_ij = x_i − x_j`.
-    /// Finite at r = 0 for both kernels.
+    /// `(dW/dr)/r`, so that `∇_i W_ij = (x_i − x_j)·dw_over_r`.
     #[inline]
     pub fn dw_over_r(self, r: f64, h: f64) -> f64 {
-        let q = r / h;
-        let s = self.norm(h);
+        self.dw_over_r_inv(r, 1.0 / h)
+    }
+
+    /// `(dW/dr)/r` given `1/h`: one division (by r, outer cubic-spline branch only).
+    #[inline]
+    pub fn dw_over_r_inv(self, r: f64, inv_h: f64) -> f64 {
+        let q = r * inv_h;
+        let s = self.norm_h2() * inv_h * inv_h;
         match self {
             Kernel::CubicSpline => {
                 if q < 1.0 {
-                    // dW/dq = s(−3q + 9/4 q²); divide by r = q h and by h for d/dr.
-                    s * (-3.0 + 2.25 * q) / (h * h)
+                    s * (-3.0 + 2.25 * q) * inv_h * inv_h
                 } else if q < 2.0 {
                     let t = 2.0 - q;
-                    -s * 0.75 * t * t / (h * r)
+                    -s * 0.75 * t * t * inv_h / r
                 } else {
                     0.0
                 }
@@ -84,8 +93,7 @@ impl Kernel {
             Kernel::WendlandC2 => {
                 if q < 2.0 {
                     let t = 1.0 - 0.5 * q;
-                    // dW/dq = −5 q (1 − q/2)³ s
-                    -5.0 * s * t * t * t / (h * h)
+                    -5.0 * s * t * t * t * inv_h * inv_h
                 } else {
                     0.0
                 }

@@ -1,9 +1,17 @@
-//! O(N) cell-linked-list neighbour search.
+//! O(N) cell-linked-list neighbour search, one cell grid per smoothing-length level.
 //!
-//! Cells are square with side ≥ the largest pair support `2 h_ij`, so all neighbours of a
-//! particle lie in its own and the eight adjacent cells. Particles are sorted into cells by a
-//! stable counting sort, so the neighbour order (and every sum over it) is the same for any
-//! thread count. An optional periodic x-range wraps cells and distances (minimum image).
+//! A pair (i, j) interacts within `reach_ij = factor·(h_i + h_j)/2` (the kernel support of the
+//! pair-averaged h). Particles are grouped into levels of similar h (within a factor 1.5), and
+//! each level gets its own grid with square cells of side `factor·H/2` (H its largest h). The
+//! candidates of particle i in level k are the cells of k within `⌈(factor·(h_i + H_k)/2) /
+//! cell_k⌉` of i's position (5×5 cells within a level). With water at 0.5 mm beside rock at
+//! 0.25 mm, the rock, most of the particles, searches its own fine grid: a sixth of the
+//! candidates one grid sized for the water gives it. Half-support cells cut the candidates per
+//! particle from 9·(2h)² to 25·h² of area, i.e. from 2.9 to 2.0 per neighbour.
+//!
+//! Particles are sorted into cells by a stable counting sort and levels are visited in order,
+//! so the neighbour order (and every sum over it) is the same for any thread count. An optional
+//! periodic x-range wraps cells and distances (minimum image).
 
 /// Periodic x-interval `[x0, x0 + length)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,100 +20,200 @@ pub struct Periodic {
     pub length: f64,
 }
 
+/// Particles whose h lie within this factor of the level's smallest share a level.
+const LEVEL_RATIO: f64 = 1.5;
+
+/// Cells per support length.
+const SUB: f64 = 2.0;
+
 #[derive(Debug, Clone, Default)]
-pub struct CellGrid {
-    cell: f64,
+struct Level {
+    /// Largest h in the level.
+    h: f64,
+    cell_x: f64,
+    cell_y: f64,
     x0: f64,
     y0: f64,
     nx: usize,
     ny: usize,
-    periodic: Option<Periodic>,
     /// `start[c]..start[c+1]` indexes `sorted` for cell c.
     start: Vec<u32>,
     sorted: Vec<u32>,
-    cell_of: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct CellGrid {
+    periodic: Option<Periodic>,
+    levels: Vec<Level>,
+    /// `span[a * levels + b]`: cells to scan either side in level b from a particle of level a.
+    span: Vec<i64>,
+    level_of: Vec<u8>,
+    /// Raw cell coordinates of each particle in its own level.
+    cell_of: Vec<(i64, i64)>,
 }
 
 /// Error when positions cannot be binned (non-finite or absurdly spread coordinates).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridError(pub String);
 
+/// `⌊v⌋` for |v| < 2⁶³ without a libm call (x86-64 without SSE4.1 has no rounding
+/// instruction, and LLVM may evaluate a `floor` call even on the branch not taken).
+#[inline]
+fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t - ((t as f64) > v) as i64
+}
+
+/// Most cells scanned either side of a particle; levels further apart share one grid.
+const MAX_SPAN: i64 = 16;
+
+/// Group the distinct smoothing lengths into levels; returns each level's largest h.
+fn level_hs(h: &[f64]) -> Vec<f64> {
+    let mut hs: Vec<f64> = Vec::new();
+    for &v in h {
+        if !hs.contains(&v) {
+            hs.push(v);
+            if hs.len() > 64 {
+                hs = h.to_vec();
+                break;
+            }
+        }
+    }
+    hs.sort_by(f64::total_cmp);
+    hs.dedup();
+    let mut out: Vec<f64> = Vec::new();
+    let mut lo = f64::NAN;
+    for v in hs {
+        if out.is_empty() || v > lo * LEVEL_RATIO {
+            out.push(v);
+            lo = v;
+        } else {
+            *out.last_mut().unwrap() = v;
+        }
+    }
+    // The coarsest level searching the finest scans ⌈(H_max + H_min)/(2 H_min)⌉ cells.
+    if let (Some(&a), Some(&b)) = (out.first(), out.last()) {
+        if (SUB * (a + b) / (2.0 * a)).ceil() as i64 > MAX_SPAN {
+            return vec![b];
+        }
+    }
+    out
+}
+
 impl CellGrid {
-    /// Rebuild for the given positions with cells of side at least `min_cell`.
+    /// Rebuild for the given positions and smoothing lengths; `factor` is the kernel support
+    /// in units of h (pairs interact within `factor·(h_i + h_j)/2`).
     pub fn build(
         &mut self,
         x: &[f64],
         y: &[f64],
-        min_cell: f64,
+        h: &[f64],
+        factor: f64,
         periodic: Option<Periodic>,
     ) -> Result<(), GridError> {
         let n = x.len();
-        let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for i in 0..n {
             if !(x[i].is_finite() && y[i].is_finite()) {
                 return Err(GridError(format!("particle {i} has a non-finite position")));
             }
-            xmin = xmin.min(x[i]);
-            xmax = xmax.max(x[i]);
-            ymin = ymin.min(y[i]);
-            ymax = ymax.max(y[i]);
-        }
-        if n == 0 {
-            (xmin, xmax, ymin, ymax) = (0.0, 0.0, 0.0, 0.0);
         }
         self.periodic = periodic;
-        let (cell_x, nx, x0) = match periodic {
-            Some(p) => {
-                let nx = ((p.length / min_cell).floor() as usize).max(1);
-                (p.length / nx as f64, nx, p.x0)
-            }
-            None => {
-                let nx = ((xmax - xmin) / min_cell).floor() as usize + 1;
-                (min_cell, nx, xmin)
-            }
-        };
-        let ny = ((ymax - ymin) / min_cell).floor() as usize + 1;
-        if nx.saturating_mul(ny) > 50_000_000 {
-            return Err(GridError(format!(
-                "particles spread over {:.3e} m × {:.3e} m: too many cells ({nx}×{ny})",
-                xmax - xmin,
-                ymax - ymin
-            )));
+        let hs = level_hs(h);
+        if self.levels.len() != hs.len() || self.levels.iter().zip(&hs).any(|(l, &v)| l.h != v) {
+            self.levels = hs
+                .iter()
+                .map(|&v| Level {
+                    h: v,
+                    ..Default::default()
+                })
+                .collect();
+            let nl = hs.len();
+            self.span = (0..nl * nl)
+                .map(|k| {
+                    let (a, b) = (hs[k / nl], hs[k % nl]);
+                    (SUB * (a + b) / (2.0 * b)).ceil() as i64
+                })
+                .collect();
         }
-        // Square cells are not needed; keep x and y cell sizes separately only for periodic x.
-        self.cell = min_cell;
-        self.x0 = x0;
-        self.y0 = ymin;
-        self.nx = nx;
-        self.ny = ny;
-        let ncell = nx * ny;
-        self.start.clear();
-        self.start.resize(ncell + 1, 0);
-        self.cell_of.resize(n, 0);
+        self.level_of.clear();
+        self.level_of.extend(
+            h.iter()
+                .map(|&v| hs.iter().position(|&l| v <= l).unwrap_or(0) as u8),
+        );
+        let nl = self.levels.len();
+        // Bounding box per level.
+        let mut bb = vec![[f64::MAX, f64::MIN, f64::MAX, f64::MIN]; nl];
         for i in 0..n {
-            let cx = match periodic {
+            let b = &mut bb[self.level_of[i] as usize];
+            b[0] = b[0].min(x[i]);
+            b[1] = b[1].max(x[i]);
+            b[2] = b[2].min(y[i]);
+            b[3] = b[3].max(y[i]);
+        }
+        let mut cells = 0usize;
+        for (l, b) in self.levels.iter_mut().zip(&bb) {
+            let cell = factor * l.h / SUB;
+            let (cell_x, nx, x0) = match periodic {
                 Some(p) => {
-                    let u = (x[i] - p.x0).rem_euclid(p.length);
-                    ((u / cell_x) as usize).min(nx - 1)
+                    let nx = ((p.length / cell).floor() as usize).max(1);
+                    (p.length / nx as f64, nx, p.x0)
                 }
-                None => (((x[i] - x0) / cell_x) as usize).min(nx - 1),
+                None => {
+                    let nx = ((b[1] - b[0]) / cell).floor() as usize + 1;
+                    (cell, nx, b[0])
+                }
             };
-            let cy = (((y[i] - ymin) / min_cell) as usize).min(ny - 1);
-            let c = cy * nx + cx;
-            self.cell_of[i] = c as u32;
-            self.start[c + 1] += 1;
+            let ny = ((b[3] - b[2]) / cell).floor() as usize + 1;
+            cells = cells.saturating_add(nx.saturating_mul(ny));
+            if cells > 50_000_000 {
+                return Err(GridError(format!(
+                    "particles spread over {:.3e} m × {:.3e} m: too many cells ({nx}×{ny})",
+                    b[1] - b[0],
+                    b[3] - b[2]
+                )));
+            }
+            (l.cell_x, l.cell_y, l.x0, l.y0, l.nx, l.ny) = (cell_x, cell, x0, b[2], nx, ny);
+            l.start.clear();
+            l.start.resize(nx * ny + 1, 0);
         }
-        for c in 0..ncell {
-            self.start[c + 1] += self.start[c];
-        }
-        self.sorted.resize(n, 0);
-        let mut fill: Vec<u32> = self.start[..ncell].to_vec();
+        self.cell_of.resize(n, (0, 0));
         for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            self.sorted[fill[c] as usize] = i as u32;
-            fill[c] += 1;
+            let l = &mut self.levels[self.level_of[i] as usize];
+            let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
+            let (cx, cy) = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+            self.cell_of[i] = (cx, cy);
+            l.start[cy as usize * l.nx + cx as usize + 1] += 1;
+        }
+        for l in &mut self.levels {
+            for c in 0..l.nx * l.ny {
+                l.start[c + 1] += l.start[c];
+            }
+            l.sorted.resize(l.start[l.nx * l.ny] as usize, 0);
+        }
+        let mut fill: Vec<Vec<u32>> = self
+            .levels
+            .iter()
+            .map(|l| l.start[..l.nx * l.ny].to_vec())
+            .collect();
+        for i in 0..n {
+            let k = self.level_of[i] as usize;
+            let l = &mut self.levels[k];
+            let (cx, cy) = self.cell_of[i];
+            let c = cy as usize * l.nx + cx as usize;
+            l.sorted[fill[k][c] as usize] = i as u32;
+            fill[k][c] += 1;
         }
         Ok(())
+    }
+
+    /// Cell coordinates of a point in a level's grid, unclamped (x wrapped when periodic).
+    #[inline]
+    fn raw_cell(l: &Level, periodic: Option<Periodic>, x: f64, y: f64) -> (i64, i64) {
+        let cx = match periodic {
+            Some(p) => floor_i64((x - p.x0) / l.cell_x).rem_euclid(l.nx as i64),
+            None => floor_i64((x - l.x0) / l.cell_x),
+        };
+        (cx, floor_i64((y - l.y0) / l.cell_y))
     }
 
     /// Minimum-image separation `x_i − x_j` in x.
@@ -113,42 +221,66 @@ impl CellGrid {
     pub fn dx(&self, xi: f64, xj: f64) -> f64 {
         let d = xi - xj;
         match self.periodic {
-            Some(p) => d - p.length * (d / p.length).round(),
+            Some(p) => {
+                let v = d / p.length;
+                // Nearest integer, half away from zero, without a libm call.
+                let k = (v + 0.5f64.copysign(v)) as i64 as f64;
+                d - p.length * k
+            }
             None => d,
         }
     }
 
-    /// Call `f(j)` for every particle j in the 3×3 block of cells around particle i
-    /// (i itself included); the caller filters by distance.
+    /// Call `f(j)` for every candidate j of particle i (i itself included): a superset of the
+    /// particles within `factor·(h_i + h_j)/2`, in a fixed order. The caller filters by
+    /// distance. `x`, `y` are the positions the grid was built for.
     #[inline]
-    pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
-        let c = self.cell_of[i] as usize;
-        let (cx, cy) = (c % self.nx, c / self.nx);
-        let y_lo = cy.saturating_sub(1);
-        let y_hi = (cy + 1).min(self.ny - 1);
-        let periodic = self.periodic.is_some();
-        let mut xs = [usize::MAX; 3];
-        let mut nxs = 0;
-        for d in [-1i64, 0, 1] {
-            let x = cx as i64 + d;
-            let x = if periodic {
-                x.rem_euclid(self.nx as i64)
-            } else if x < 0 || x >= self.nx as i64 {
-                continue;
+    pub fn for_each_candidate(&self, i: usize, x: &[f64], y: &[f64], mut f: impl FnMut(usize)) {
+        let nl = self.levels.len();
+        let a = self.level_of[i] as usize;
+        for (b, l) in self.levels.iter().enumerate() {
+            let m = self.span[a * nl + b];
+            let (cx, cy) = if a == b {
+                self.cell_of[i]
             } else {
-                x
-            } as usize;
-            if !xs[..nxs].contains(&x) {
-                xs[nxs] = x;
-                nxs += 1;
+                Self::raw_cell(l, self.periodic, x[i], y[i])
+            };
+            let y_lo = (cy - m).max(0);
+            let y_hi = (cy + m).min(l.ny as i64 - 1);
+            if y_lo > y_hi {
+                continue;
             }
-        }
-        xs[..nxs].sort_unstable();
-        for yy in y_lo..=y_hi {
-            for &xx in &xs[..nxs] {
-                let cc = yy * self.nx + xx;
-                for k in self.start[cc]..self.start[cc + 1] {
-                    f(self.sorted[k as usize] as usize);
+            let mut xs = [0usize; 2 * MAX_SPAN as usize + 1];
+            let mut nxs = 0;
+            if self.periodic.is_some() && 2 * m + 1 >= l.nx as i64 {
+                // Every column once (nx ≤ 2m + 1 fits).
+                for (c, v) in xs.iter_mut().enumerate().take(l.nx) {
+                    *v = c;
+                }
+                nxs = l.nx;
+            } else {
+                for d in -m..=m {
+                    let c = cx + d;
+                    let c = if self.periodic.is_some() {
+                        c.rem_euclid(l.nx as i64)
+                    } else if c < 0 || c >= l.nx as i64 {
+                        continue;
+                    } else {
+                        c
+                    } as usize;
+                    xs[nxs] = c;
+                    nxs += 1;
+                }
+                if self.periodic.is_some() {
+                    xs[..nxs].sort_unstable();
+                }
+            }
+            for yy in y_lo as usize..=y_hi as usize {
+                for &xx in &xs[..nxs] {
+                    let cc = yy * l.nx + xx;
+                    for k in l.start[cc]..l.start[cc + 1] {
+                        f(l.sorted[k as usize] as usize);
+                    }
                 }
             }
         }
@@ -159,7 +291,14 @@ impl CellGrid {
 mod tests {
     use super::*;
 
-    fn brute(x: &[f64], y: &[f64], r: f64, per: Option<Periodic>) -> Vec<Vec<usize>> {
+    /// Pairs within `factor·(h_i + h_j)/2` by brute force.
+    fn brute(
+        x: &[f64],
+        y: &[f64],
+        h: &[f64],
+        factor: f64,
+        per: Option<Periodic>,
+    ) -> Vec<Vec<usize>> {
         let g = CellGrid {
             periodic: per,
             ..Default::default()
@@ -170,6 +309,7 @@ mod tests {
                     .filter(|&j| {
                         let dx = g.dx(x[i], x[j]);
                         let dy = y[i] - y[j];
+                        let r = factor * 0.5 * (h[i] + h[j]);
                         dx * dx + dy * dy < r * r
                     })
                     .collect()
@@ -178,7 +318,7 @@ mod tests {
     }
 
     #[test]
-    fn cell_list_finds_exactly_the_brute_force_neighbours() {
+    fn cell_lists_find_exactly_the_brute_force_neighbours() {
         // Pseudo-random points (LCG) so the test needs no extra crate.
         let mut s = 12345u64;
         let mut rnd = || {
@@ -190,29 +330,55 @@ mod tests {
         let n = 600;
         let x: Vec<f64> = (0..n).map(|_| rnd() * 10.0).collect();
         let y: Vec<f64> = (0..n).map(|_| rnd() * 7.0).collect();
-        for per in [
-            None,
-            Some(Periodic {
-                x0: 0.0,
-                length: 10.0,
-            }),
-        ] {
-            let r = 0.9;
-            let mut g = CellGrid::default();
-            g.build(&x, &y, r, per).unwrap();
-            let want = brute(&x, &y, r, per);
-            for i in 0..n {
-                let mut got = Vec::new();
-                g.for_each_candidate(i, |j| {
-                    let dx = g.dx(x[i], x[j]);
-                    let dy = y[i] - y[j];
-                    if dx * dx + dy * dy < r * r {
-                        got.push(j);
-                    }
-                });
-                got.sort();
-                assert_eq!(got, want[i], "particle {i}, periodic {per:?}");
+        let pick = |v: &[f64], r: f64| v[((r * v.len() as f64) as usize).min(v.len() - 1)];
+        // One level; two levels (0.2 and 0.4 with 0.25 inside the first); levels so far apart
+        // that they share one grid; the blocks in different places (a fine level off the coarse
+        // one's bounding box).
+        let sets: [&[f64]; 4] = [&[0.45], &[0.2, 0.25, 0.4], &[0.01, 0.45], &[0.1, 0.2, 0.8]];
+        for hs in sets {
+            let h: Vec<f64> = (0..n).map(|_| pick(hs, rnd())).collect();
+            let xs: Vec<f64> = x
+                .iter()
+                .zip(&h)
+                .map(|(&x, &h)| if h < 0.15 { x * 0.3 + 7.0 } else { x })
+                .collect();
+            for per in [
+                None,
+                Some(Periodic {
+                    x0: 0.0,
+                    length: 10.0,
+                }),
+            ] {
+                let factor = 2.0;
+                let mut g = CellGrid::default();
+                g.build(&xs, &y, &h, factor, per).unwrap();
+                let want = brute(&xs, &y, &h, factor, per);
+                for i in 0..n {
+                    let mut got = Vec::new();
+                    g.for_each_candidate(i, &xs, &y, |j| {
+                        let dx = g.dx(xs[i], xs[j]);
+                        let dy = y[i] - y[j];
+                        let r = factor * 0.5 * (h[i] + h[j]);
+                        if dx * dx + dy * dy < r * r {
+                            got.push(j);
+                        }
+                    });
+                    let len = got.len();
+                    got.sort();
+                    got.dedup();
+                    assert_eq!(got.len(), len, "a candidate visited twice");
+                    assert_eq!(got, want[i], "particle {i}, h {hs:?}, periodic {per:?}");
+                }
             }
         }
+    }
+
+    #[test]
+    fn levels_group_similar_smoothing_lengths() {
+        assert_eq!(level_hs(&[0.375, 0.75, 0.375]), vec![0.375, 0.75]);
+        assert_eq!(level_hs(&[1.0, 1.2, 1.5]), vec![1.5]);
+        assert_eq!(level_hs(&[1.0, 1.6]), vec![1.0, 1.6]);
+        // A span beyond MAX_SPAN folds everything into one grid.
+        assert_eq!(level_hs(&[0.01, 1.0]), vec![1.0]);
     }
 }

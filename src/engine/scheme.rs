@@ -9,7 +9,7 @@ use super::job::{Coupling, Numerics};
 use super::kernel::Kernel;
 use super::material::Material;
 use super::neighbours::CellGrid;
-use super::particles::{Particles, Phase, State};
+use super::particles::{Particles, Phase, Props, State};
 use super::terms::antoci2007_interface_stress::InterfaceStress;
 use super::terms::continuity::Continuity;
 use super::terms::gray2001_artificial_stress::ArtificialStress;
@@ -18,11 +18,10 @@ use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
 use super::terms::velocity_gradient::VelocityGradient;
-use super::terms::{Acc, Derived, Fields, Pair, PairTerm};
+use super::terms::{Acc, Derived, Fields, Pair, Term};
 use rayon::prelude::*;
-use std::sync::Arc;
 
-type Terms = Vec<Arc<dyn PairTerm>>;
+type Terms = Vec<Term>;
 
 /// Rates of the integrated state.
 #[derive(Debug, Clone, Default)]
@@ -46,7 +45,7 @@ pub struct Scheme {
     pub kernel: Kernel,
     /// `table[phase_i][phase_j]`: the terms acting on i from j.
     table: [[Terms; Phase::COUNT]; Phase::COUNT],
-    artificial_stress: Option<Arc<ArtificialStress>>,
+    artificial_stress: Option<ArtificialStress>,
     interface: bool,
     /// Damage model per material index (None: elastic or not a solid).
     pub damage: Vec<Option<Box<dyn DamageModel>>>,
@@ -67,19 +66,17 @@ impl Scheme {
         gravity: [f64; 2],
     ) -> Scheme {
         let [has_fluid, has_solid, has_wall] = phases_present;
-        let continuity: Arc<dyn PairTerm> = Arc::new(Continuity);
-        let stress: Arc<dyn PairTerm> = Arc::new(StressDivergence);
-        let visc: Arc<dyn PairTerm> = Arc::new(MonaghanViscosity {
+        let continuity = Term::Continuity(Continuity);
+        let stress = Term::StressDivergence(StressDivergence);
+        let visc = Term::Viscosity(MonaghanViscosity {
             alpha: num.viscosity_alpha,
             beta: num.viscosity_beta,
             eta2: num.viscosity_eta2_h2,
         });
         let interface = has_fluid && has_solid && num.coupling == Coupling::InterfaceStress;
-        let art = (has_solid && num.artificial_stress).then(|| {
-            Arc::new(ArtificialStress {
-                epsilon: num.artificial_stress_epsilon,
-                exponent: num.artificial_stress_exponent,
-            })
+        let art = (has_solid && num.artificial_stress).then_some(ArtificialStress {
+            epsilon: num.artificial_stress_epsilon,
+            exponent: num.artificial_stress_exponent,
         });
         let mut table: [[Terms; 3]; 3] = Default::default();
         let (f, s, w) = (
@@ -97,7 +94,7 @@ impl Scheme {
                         Material::Solid(_) => 0.0,
                     })
                     .collect();
-                table[f][f].push(Arc::new(DensityDiffusion {
+                table[f][f].push(Term::DensityDiffusion(DensityDiffusion {
                     delta: num.density_diffusion_delta,
                     c0,
                 }));
@@ -112,10 +109,10 @@ impl Scheme {
                 continuity.clone(),
                 stress.clone(),
                 visc.clone(),
-                Arc::new(VelocityGradient),
+                Term::VelocityGradient(VelocityGradient),
             ];
             if let Some(a) = &art {
-                ss.push(a.clone());
+                ss.push(Term::ArtificialStress(a.clone()));
             }
             table[s][s] = ss;
             if has_wall {
@@ -123,7 +120,7 @@ impl Scheme {
                     continuity.clone(),
                     stress.clone(),
                     visc.clone(),
-                    Arc::new(VelocityGradient),
+                    Term::VelocityGradient(VelocityGradient),
                 ];
                 table[w][s] = vec![continuity.clone()];
             }
@@ -133,8 +130,8 @@ impl Scheme {
             // the impacting water's velocity into it would compress the rock's surface layer by
             // the water's velocity jump at contact (24 % at 885 m/s), not by any force. The
             // water's density does see the rock: that is how the water hammer arises.
-            let coupling: Arc<dyn PairTerm> = if interface {
-                Arc::new(InterfaceStress)
+            let coupling = if interface {
+                Term::InterfaceStress(InterfaceStress)
             } else {
                 stress.clone()
             };
@@ -171,49 +168,103 @@ impl Scheme {
         }
     }
 
-    /// Per-particle values from the state: pressure, sound speed, stress, artificial stress.
+    /// Per-particle values from the state: pressure, sound speed, stress, artificial stress,
+    /// and the inverses the pair terms use.
     pub fn derive(&self, parts: &Particles, s: &State, d: &mut Derived) {
         let n = s.len();
         d.resize(n);
         let props = &parts.props;
-        for i in 0..n {
-            let m = &self.materials[props.material[i] as usize];
-            let (p, c) = m.pressure_and_sound_speed(s.rho[i], s.e[i]);
-            d.c[i] = c;
-            if props.phase[i] == Phase::Solid {
-                let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
-                d.p[i] = p_eff;
-                d.keep[i] = keep;
-                d.sxx[i] = -p_eff + keep * s.sxx[i];
-                d.syy[i] = -p_eff + keep * s.syy[i];
-                d.sxy[i] = keep * s.sxy[i];
-                if let Some(a) = &self.artificial_stress {
-                    let (rxx, ryy, rxy) = a.tensor(d.sxx[i], d.syy[i], d.sxy[i], s.rho[i]);
-                    d.rxx[i] = rxx;
-                    d.ryy[i] = ryy;
-                    d.rxy[i] = rxy;
+        (
+            d.p.par_iter_mut(),
+            d.c.par_iter_mut(),
+            d.sxx.par_iter_mut(),
+            d.syy.par_iter_mut(),
+            d.sxy.par_iter_mut(),
+            d.keep.par_iter_mut(),
+            d.inv_rho2.par_iter_mut(),
+            d.vol.par_iter_mut(),
+            d.inv_h.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (dp, dc, dsxx, dsyy, dsxy, dkeep, dir2, dvol, dih))| {
+                let m = &self.materials[props.material[i] as usize];
+                let (p, c) = m.pressure_and_sound_speed(s.rho[i], s.e[i]);
+                *dc = c;
+                *dir2 = 1.0 / (s.rho[i] * s.rho[i]);
+                *dvol = props.mass[i] / s.rho[i];
+                *dih = 1.0 / props.h[i];
+                if props.phase[i] == Phase::Solid {
+                    let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
+                    *dp = p_eff;
+                    *dkeep = keep;
+                    *dsxx = -p_eff + keep * s.sxx[i];
+                    *dsyy = -p_eff + keep * s.syy[i];
+                    *dsxy = keep * s.sxy[i];
+                } else {
+                    *dp = p;
+                    *dkeep = 1.0;
+                    *dsxx = -p;
+                    *dsyy = -p;
+                    *dsxy = 0.0;
                 }
-            } else {
-                d.p[i] = p;
-                d.keep[i] = 1.0;
-                d.sxx[i] = -p;
-                d.syy[i] = -p;
-                d.sxy[i] = 0.0;
-            }
+            });
+        if let Some(a) = &self.artificial_stress {
+            let kernel = self.kernel;
+            let (sxx, syy, sxy) = (&d.sxx, &d.syy, &d.sxy);
+            (
+                d.rxx.par_iter_mut(),
+                d.ryy.par_iter_mut(),
+                d.rxy.par_iter_mut(),
+                d.inv_w_dp.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, (rxx, ryy, rxy, iw))| {
+                    if props.phase[i] == Phase::Solid {
+                        (*rxx, *ryy, *rxy) = a.tensor(sxx[i], syy[i], sxy[i], s.rho[i]);
+                        *iw = 1.0 / kernel.w(props.spacing[i], props.h[i]);
+                    }
+                });
         }
     }
 
-    /// Full Cauchy stress of a solid particle as it would be carried intact (for damage).
-    pub fn intact_stress(&self, parts: &Particles, i: usize) -> Stress {
-        let s = &parts.state;
-        let m = &self.materials[parts.props.material[i] as usize];
-        let p = m.pressure_and_sound_speed(s.rho[i], s.e[i]).0;
-        Stress {
-            xx: -p + s.sxx[i],
-            yy: -p + s.syy[i],
-            xy: s.sxy[i],
-            zz: -p + s.szz[i],
+    /// Damage between steps: each intact solid's model advances its damage from the stress it
+    /// would carry intact, `σ = −p I + S`; a particle that fails drops its deviatoric stress.
+    pub fn damage_step(&self, props: &Props, s: &mut State, damage: &mut [f64], dt: f64) {
+        if self.damage.iter().all(Option::is_none) {
+            return;
         }
+        let (rho, e) = (&s.rho, &s.e);
+        (
+            damage.par_iter_mut(),
+            s.sxx.par_iter_mut(),
+            s.sxy.par_iter_mut(),
+            s.syy.par_iter_mut(),
+            s.szz.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (dmg, sxx, sxy, syy, szz))| {
+                if props.phase[i] != Phase::Solid || *dmg >= 1.0 {
+                    return;
+                }
+                let k = props.material[i] as usize;
+                let Some(model) = &self.damage[k] else {
+                    return;
+                };
+                let p = self.materials[k].pressure_and_sound_speed(rho[i], e[i]).0;
+                let st = Stress {
+                    xx: -p + *sxx,
+                    yy: -p + *syy,
+                    xy: *sxy,
+                    zz: -p + *szz,
+                };
+                *dmg = model.update(&st, *dmg, dt);
+                if *dmg >= 1.0 {
+                    (*sxx, *sxy, *syy, *szz) = (0.0, 0.0, 0.0, 0.0);
+                }
+            });
     }
 
     /// Interface ghost stresses of fluid particles (eqs. 14–16), when the coupling needs them.
@@ -231,7 +282,7 @@ impl Scheme {
                     return (0.0, 0.0, 0.0);
                 }
                 let (mut nxx, mut nyy, mut nxy, mut den) = (0.0, 0.0, 0.0, 0.0);
-                grid.for_each_candidate(b, |c| {
+                grid.for_each_candidate(b, &s.x, &s.y, |c| {
                     if props.phase[c] != Phase::Solid {
                         return;
                     }
@@ -282,7 +333,6 @@ impl Scheme {
             d,
             kernel: self.kernel,
         };
-        let kernel = self.kernel;
         // A particle at rest state (zero stress and pressure, reference density) whose every
         // neighbour candidate is also at rest state with exactly its velocity has exactly zero
         // pair rates: every term is a product with a zero velocity difference, stress or
@@ -312,7 +362,7 @@ impl Scheme {
             let (vx, vy) = (s.vx[i], s.vy[i]);
             let mut ok = true;
             let mut within = 0u64;
-            grid.for_each_candidate(i, |j| {
+            grid.for_each_candidate(i, &s.x, &s.y, |j| {
                 if !ok || j == i {
                     return;
                 }
@@ -331,100 +381,116 @@ impl Scheme {
             });
             ok.then_some(within)
         };
-        let accs: Vec<(Acc, u64, u64)> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                if let Some(skipped) = quiescent(i) {
-                    return (Acc::default(), 0, skipped);
-                }
-                let row = &self.table[props.phase[i].index()];
-                let mut acc = Acc::default();
-                let mut pairs = 0u64;
-                let (xi, yi, hi) = (s.x[i], s.y[i], props.h[i]);
-                grid.for_each_candidate(i, |j| {
-                    if j == i {
-                        return;
-                    }
-                    let terms = &row[props.phase[j].index()];
-                    if terms.is_empty() {
-                        return;
-                    }
-                    let dx = grid.dx(xi, s.x[j]);
-                    let dy = yi - s.y[j];
-                    let r2 = dx * dx + dy * dy;
-                    let h = 0.5 * (hi + props.h[j]);
-                    let rs = Kernel::SUPPORT * h;
-                    if r2 >= rs * rs {
-                        return;
-                    }
-                    let r = r2.sqrt();
-                    let g = kernel.dw_over_r(r, h);
-                    let pair = Pair {
-                        i,
-                        j,
-                        dx,
-                        dy,
-                        r,
-                        h,
-                        gx: g * dx,
-                        gy: g * dy,
-                        vx: s.vx[i] - s.vx[j],
-                        vy: s.vy[i] - s.vy[j],
-                    };
-                    pairs += 1;
-                    for t in terms {
-                        t.eval(&fields, &pair, &mut acc);
-                    }
-                });
-                (acc, pairs, 0)
-            })
-            .collect();
         out.drho.resize(n, 0.0);
         out.ax.resize(n, 0.0);
         out.ay.resize(n, 0.0);
         out.de.resize(n, 0.0);
         out.ds.resize(n, [0.0; 4]);
         out.strain_rate.resize(n, 0.0);
-        out.pairs = 0;
-        out.pairs_skipped = 0;
         let [gx, gy] = self.gravity;
-        for (i, (acc, pairs, skipped)) in accs.into_iter().enumerate() {
-            out.pairs += pairs;
-            out.pairs_skipped += skipped;
-            out.drho[i] = acc.drho;
-            match props.phase[i] {
-                Phase::Wall => {
-                    out.ax[i] = 0.0;
-                    out.ay[i] = 0.0;
-                    out.de[i] = 0.0;
-                    out.ds[i] = [0.0; 4];
-                    out.strain_rate[i] = 0.0;
+        let (pairs, skipped) = (
+            out.drho.par_iter_mut(),
+            out.ax.par_iter_mut(),
+            out.ay.par_iter_mut(),
+            out.de.par_iter_mut(),
+            out.ds.par_iter_mut(),
+            out.strain_rate.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (drho, ax, ay, de, ds, strain))| {
+                let (acc, pairs, skipped) = match quiescent(i) {
+                    Some(skipped) => (Acc::default(), 0, skipped),
+                    None => {
+                        let (acc, pairs) = self.pair_loop(&fields, grid, i);
+                        (acc, pairs, 0)
+                    }
+                };
+                *drho = acc.drho;
+                match props.phase[i] {
+                    Phase::Wall => {
+                        (*ax, *ay, *de, *ds, *strain) = (0.0, 0.0, 0.0, [0.0; 4], 0.0);
+                    }
+                    Phase::Fluid => {
+                        *ax = acc.ax + gx;
+                        *ay = acc.ay + gy;
+                        // de = (p/ρ²) dρ + viscous heating: the first law for an inviscid fluid.
+                        *de = d.p[i] / (s.rho[i] * s.rho[i]) * acc.drho + acc.heat;
+                        *ds = [0.0; 4];
+                        *strain = 0.0;
+                    }
+                    Phase::Solid => {
+                        *ax = acc.ax + gx;
+                        *ay = acc.ay + gy;
+                        *de = acc.heat;
+                        *strain = hooke_jaumann::effective_strain_rate(&acc.l);
+                        *ds = match (
+                            &self.materials[props.material[i] as usize],
+                            parts.damage[i] < 1.0,
+                        ) {
+                            (Material::Solid(m), true) => hooke_jaumann::stress_rate(
+                                m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],
+                            ),
+                            // A failed particle carries no deviatoric stress: skip its stress
+                            // work.
+                            _ => [0.0; 4],
+                        };
+                    }
                 }
-                Phase::Fluid => {
-                    out.ax[i] = acc.ax + gx;
-                    out.ay[i] = acc.ay + gy;
-                    // de = (p/ρ²) dρ + viscous heating: the first law for an inviscid fluid.
-                    out.de[i] = d.p[i] / (s.rho[i] * s.rho[i]) * acc.drho + acc.heat;
-                    out.ds[i] = [0.0; 4];
-                    out.strain_rate[i] = 0.0;
-                }
-                Phase::Solid => {
-                    out.ax[i] = acc.ax + gx;
-                    out.ay[i] = acc.ay + gy;
-                    out.de[i] = acc.heat;
-                    out.strain_rate[i] = hooke_jaumann::effective_strain_rate(&acc.l);
-                    out.ds[i] = match (
-                        &self.materials[props.material[i] as usize],
-                        parts.damage[i] < 1.0,
-                    ) {
-                        (Material::Solid(m), true) => hooke_jaumann::stress_rate(
-                            m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],
-                        ),
-                        // A failed particle carries no deviatoric stress: skip its stress work.
-                        _ => [0.0; 4],
-                    };
-                }
+                (pairs, skipped)
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        out.pairs = pairs;
+        out.pairs_skipped = skipped;
+    }
+
+    /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order.
+    #[inline]
+    fn pair_loop(&self, f: &Fields, grid: &CellGrid, i: usize) -> (Acc, u64) {
+        let (s, props, d) = (f.s, f.props, f.d);
+        let kernel = self.kernel;
+        let row = &self.table[props.phase[i].index()];
+        let mut acc = Acc::default();
+        let mut pairs = 0u64;
+        let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
+        grid.for_each_candidate(i, &s.x, &s.y, |j| {
+            if j == i {
+                return;
             }
-        }
+            let terms = &row[props.phase[j].index()];
+            if terms.is_empty() {
+                return;
+            }
+            let dx = grid.dx(xi, s.x[j]);
+            let dy = yi - s.y[j];
+            let r2 = dx * dx + dy * dy;
+            let hj = props.h[j];
+            let h = 0.5 * (hi + hj);
+            let rs = Kernel::SUPPORT * h;
+            if r2 >= rs * rs {
+                return;
+            }
+            let inv_h = if hi == hj { inv_hi } else { 1.0 / h };
+            let r = r2.sqrt();
+            let g = kernel.dw_over_r_inv(r, inv_h);
+            let pair = Pair {
+                i,
+                j,
+                dx,
+                dy,
+                r,
+                h,
+                inv_h,
+                gx: g * dx,
+                gy: g * dy,
+                vx: s.vx[i] - s.vx[j],
+                vy: s.vy[i] - s.vy[j],
+            };
+            pairs += 1;
+            for t in terms {
+                t.eval(f, &pair, &mut acc);
+            }
+        });
+        (acc, pairs)
     }
 }

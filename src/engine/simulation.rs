@@ -7,34 +7,86 @@
 use super::diagnostics::Monitor;
 use super::guards::Guards;
 use super::job::{Job, JobResult};
+use super::kernel::Kernel;
 use super::neighbours::CellGrid;
-use super::particles::{Phase, State};
-use super::scene::{BuiltScene, TimeOrigin};
+use super::particles::{Phase, Props, State};
+use super::scene::TimeOrigin;
 use super::scheme::{Rates, Scheme};
 use super::terms::Derived;
 use super::{EngineError, Progress};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Advance `out = base + dt·rate` for every integrated field (walls keep position and velocity).
-fn advance(out: &mut State, base: &State, r: &Rates, dt: f64, phases: &[Phase], vel: &State) {
-    let n = base.len();
-    for i in 0..n {
-        out.rho[i] = base.rho[i] + dt * r.drho[i];
-        if phases[i] == Phase::Wall {
-            continue;
-        }
-        out.x[i] = base.x[i] + dt * vel.vx[i];
-        out.y[i] = base.y[i] + dt * vel.vy[i];
-        out.vx[i] = base.vx[i] + dt * r.ax[i];
-        out.vy[i] = base.vy[i] + dt * r.ay[i];
-        out.e[i] = base.e[i] + dt * r.de[i];
-        let ds = r.ds[i];
-        out.sxx[i] = base.sxx[i] + dt * ds[0];
-        out.sxy[i] = base.sxy[i] + dt * ds[1];
-        out.syy[i] = base.syy[i] + dt * ds[2];
-        out.szz[i] = base.szz[i] + dt * ds[3];
-    }
+/// Predictor `out = base + dt·rate`, positions moving with `base`'s velocity; walls keep
+/// position, velocity, energy and stress.
+fn predict(out: &mut State, base: &State, r: &Rates, dt: f64, phases: &[Phase]) {
+    (
+        out.x.par_iter_mut(),
+        out.y.par_iter_mut(),
+        out.vx.par_iter_mut(),
+        out.vy.par_iter_mut(),
+        out.rho.par_iter_mut(),
+        out.e.par_iter_mut(),
+        out.sxx.par_iter_mut(),
+        out.sxy.par_iter_mut(),
+        out.syy.par_iter_mut(),
+        out.szz.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(i, (x, y, vx, vy, rho, e, sxx, sxy, syy, szz))| {
+            *rho = base.rho[i] + dt * r.drho[i];
+            if phases[i] == Phase::Wall {
+                (*x, *y, *vx, *vy, *e) = (base.x[i], base.y[i], base.vx[i], base.vy[i], base.e[i]);
+                (*sxx, *sxy, *syy, *szz) = (base.sxx[i], base.sxy[i], base.syy[i], base.szz[i]);
+                return;
+            }
+            *x = base.x[i] + dt * base.vx[i];
+            *y = base.y[i] + dt * base.vy[i];
+            *vx = base.vx[i] + dt * r.ax[i];
+            *vy = base.vy[i] + dt * r.ay[i];
+            *e = base.e[i] + dt * r.de[i];
+            let ds = r.ds[i];
+            *sxx = base.sxx[i] + dt * ds[0];
+            *sxy = base.sxy[i] + dt * ds[1];
+            *syy = base.syy[i] + dt * ds[2];
+            *szz = base.szz[i] + dt * ds[3];
+        });
+}
+
+/// Corrector in place, `u += dt·rate`, positions moving with `vel`'s velocity (the
+/// predicted state); walls keep everything but density.
+fn correct(u: &mut State, r: &Rates, dt: f64, phases: &[Phase], vel: &State) {
+    (
+        u.x.par_iter_mut(),
+        u.y.par_iter_mut(),
+        u.vx.par_iter_mut(),
+        u.vy.par_iter_mut(),
+        u.rho.par_iter_mut(),
+        u.e.par_iter_mut(),
+        u.sxx.par_iter_mut(),
+        u.sxy.par_iter_mut(),
+        u.syy.par_iter_mut(),
+        u.szz.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(i, (x, y, vx, vy, rho, e, sxx, sxy, syy, szz))| {
+            *rho += dt * r.drho[i];
+            if phases[i] == Phase::Wall {
+                return;
+            }
+            *x += dt * vel.vx[i];
+            *y += dt * vel.vy[i];
+            *vx += dt * r.ax[i];
+            *vy += dt * r.ay[i];
+            *e += dt * r.de[i];
+            let ds = r.ds[i];
+            *sxx += dt * ds[0];
+            *sxy += dt * ds[1];
+            *syy += dt * ds[2];
+            *szz += dt * ds[3];
+        });
 }
 
 /// Largest stable step for the state and its rates.
@@ -66,15 +118,14 @@ struct ContactWatch {
 
 impl ContactWatch {
     /// Body pairs touching (surface distance) now.
-    fn touching(&self, b: &BuiltScene, s: &State, grid: &CellGrid) -> Vec<bool> {
-        let props = &b.particles.props;
+    fn touching(&self, props: &Props, s: &State, grid: &CellGrid) -> Vec<bool> {
         let nb = self.nbody;
         let hits: Vec<Vec<usize>> = (0..s.len())
             .into_par_iter()
             .map(|i| {
                 let mut out = Vec::new();
                 let bi = props.body[i] as usize;
-                grid.for_each_candidate(i, |j| {
+                grid.for_each_candidate(i, &s.x, &s.y, |j| {
                     let bj = props.body[j] as usize;
                     if bj <= bi {
                         return;
@@ -100,15 +151,14 @@ impl ContactWatch {
 
     /// If any candidate cross-body pair is within the kernel support, the earliest
     /// ballistic contact time from now among those pairs.
-    fn scan(&self, b: &BuiltScene, s: &State, grid: &CellGrid) -> Option<f64> {
-        let props = &b.particles.props;
+    fn scan(&self, props: &Props, s: &State, grid: &CellGrid) -> Option<f64> {
         let nb = self.nbody;
         (0..s.len())
             .into_par_iter()
             .filter_map(|i| {
                 let mut best: Option<f64> = None;
                 let bi = props.body[i] as usize;
-                grid.for_each_candidate(i, |j| {
+                grid.for_each_candidate(i, &s.x, &s.y, |j| {
                     let bj = props.body[j] as usize;
                     if bj <= bi || !self.candidate[bi * nb + bj] {
                         return;
@@ -160,26 +210,25 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     job.validate()?;
     let started = Instant::now();
     let bodies = job.scene.to_bodies()?;
-    let scene = bodies.build(job.scene.path(), job.numerics.h_factor)?;
+    let mut scene = bodies.build(job.scene.path(), job.numerics.h_factor)?;
+    // The run owns the particles; the scene keeps the rest.
+    let mut parts = std::mem::take(&mut scene.particles);
+    let scene = scene;
     let num = &job.numerics;
-    let props = scene.particles.props.clone();
+    let props = &parts.props;
     let n = props.len();
     let mut present = [false; Phase::COUNT];
     for p in &props.phase {
         present[p.index()] = true;
     }
     let scheme = Scheme::assemble(&scene.materials, present, num, scene.gravity);
-    let max_h = props.h.iter().fold(0.0f64, |m, &h| m.max(h));
-    let cell = super::kernel::Kernel::SUPPORT * max_h;
     let end = job.end_time_us * 1e-6;
 
-    let mut parts = scene.particles.clone();
     let mut grid = CellGrid::default();
     let mut derived = Derived::default();
-    let mut r0 = Rates::default();
-    let mut r1 = Rates::default();
+    // One rates buffer: F(uⁿ) is used up by the predictor before F(u*) is evaluated.
+    let mut rates = Rates::default();
     let mut half = parts.state.clone();
-    let mut next = parts.state.clone();
     let grid_err = |e: super::neighbours::GridError, t: f64| EngineError::Unstable {
         guard: "non_finite_position".into(),
         time_us: t * 1e6,
@@ -189,13 +238,19 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
 
     // Time origin.
     let nb = scene.bodies.len();
-    grid.build(&parts.state.x, &parts.state.y, cell, scene.periodic)
-        .map_err(|e| grid_err(e, 0.0))?;
+    grid.build(
+        &parts.state.x,
+        &parts.state.y,
+        &props.h,
+        Kernel::SUPPORT,
+        scene.periodic,
+    )
+    .map_err(|e| grid_err(e, 0.0))?;
     let mut watch = ContactWatch {
         nbody: nb,
         candidate: vec![false; nb * nb],
     };
-    let touching0 = watch.touching(&scene, &parts.state, &grid);
+    let touching0 = watch.touching(props, &parts.state, &grid);
     for a in 0..nb {
         for b in a + 1..nb {
             watch.candidate[a * nb + b] = !touching0[a * nb + b];
@@ -215,6 +270,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     };
     let mut monitor = Monitor::new(
         &scene,
+        props,
         &scheme,
         interval,
         job.output.snapshot_interval_us.map(|v| v * 1e-6),
@@ -239,11 +295,17 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     );
     loop {
         if steps > 0 {
-            grid.build(&parts.state.x, &parts.state.y, cell, scene.periodic)
-                .map_err(|e| grid_err(e, t))?;
+            grid.build(
+                &parts.state.x,
+                &parts.state.y,
+                &props.h,
+                Kernel::SUPPORT,
+                scene.periodic,
+            )
+            .map_err(|e| grid_err(e, t))?;
         }
         if t_contact.is_none() {
-            match watch.scan(&scene, &parts.state, &grid) {
+            match watch.scan(props, &parts.state, &grid) {
                 Some(tau) => t_contact = Some(t + tau),
                 _ if t > max_flight => {
                     return Err(EngineError::NoContact { flight_us: t * 1e6 });
@@ -251,13 +313,13 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
                 _ => {}
             }
         }
-        scheme.rates(&parts, &parts.state, &grid, &mut derived, &mut r0);
-        pairs += r0.pairs;
-        skipped += r0.pairs_skipped;
+        scheme.rates(&parts, &parts.state, &grid, &mut derived, &mut rates);
+        pairs += rates.pairs;
+        skipped += rates.pairs_skipped;
         monitor.energy(&parts, &derived, t);
         match t_contact {
             Some(tc) if t >= tc => {
-                monitor.measure(&parts, &derived, &r0, t - tc);
+                monitor.measure(&parts, &derived, &rates, t - tc);
                 if t - tc >= end {
                     // The last state is checked too: a short blow-up between two periodic
                     // checks must not end as a result.
@@ -274,7 +336,14 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
                 step: steps,
             });
         }
-        let dt = time_step(num.cfl, &parts.state, &props.h, &props.phase, &derived, &r0);
+        let dt = time_step(
+            num.cfl,
+            &parts.state,
+            &props.h,
+            &props.phase,
+            &derived,
+            &rates,
+        );
         if !dt.is_finite() || dt <= 0.0 {
             return Err(EngineError::Unstable {
                 guard: "time_step".into(),
@@ -295,47 +364,21 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         min_dt = min_dt.min(dt);
         max_dt = max_dt.max(dt);
         // Predictor.
-        half.copy_from(&parts.state);
-        advance(
-            &mut half,
-            &parts.state,
-            &r0,
-            0.5 * dt,
-            &props.phase,
-            &parts.state,
-        );
-        grid.build(&half.x, &half.y, cell, scene.periodic)
+        predict(&mut half, &parts.state, &rates, 0.5 * dt, &props.phase);
+        grid.build(&half.x, &half.y, &props.h, Kernel::SUPPORT, scene.periodic)
             .map_err(|e| grid_err(e, t))?;
-        scheme.rates(&parts, &half, &grid, &mut derived, &mut r1);
-        pairs += r1.pairs;
-        skipped += r1.pairs_skipped;
+        scheme.rates(&parts, &half, &grid, &mut derived, &mut rates);
+        pairs += rates.pairs;
+        skipped += rates.pairs_skipped;
         // Corrector.
-        next.copy_from(&parts.state);
-        advance(&mut next, &parts.state, &r1, dt, &props.phase, &half);
-        std::mem::swap(&mut parts.state, &mut next);
+        correct(&mut parts.state, &rates, dt, &props.phase, &half);
         t += dt;
         steps += 1;
         Guards::finite(&parts, t)?;
         if steps.is_multiple_of(num.guard_every_steps) {
             guards.check(&parts, &grid, monitor.energy_growth(), t)?;
         }
-        // Damage between steps.
-        for i in 0..n {
-            if props.phase[i] != Phase::Solid || parts.damage[i] >= 1.0 {
-                continue;
-            }
-            if let Some(model) = &scheme.damage[props.material[i] as usize] {
-                let st = scheme.intact_stress(&parts, i);
-                let d = model.update(&st, parts.damage[i], dt);
-                parts.damage[i] = d;
-                if d >= 1.0 {
-                    parts.state.sxx[i] = 0.0;
-                    parts.state.sxy[i] = 0.0;
-                    parts.state.syy[i] = 0.0;
-                    parts.state.szz[i] = 0.0;
-                }
-            }
-        }
+        scheme.damage_step(props, &mut parts.state, &mut parts.damage, dt);
     }
     let wall = started.elapsed().as_secs_f64();
     let tc = t_contact.unwrap_or(0.0);

@@ -19,13 +19,14 @@
 use super::{Acc, Fields, Pair, PairTerm};
 use crate::engine::particles::Phase;
 
+#[derive(Debug, Clone)]
 pub struct InterfaceStress;
 
 impl PairTerm for InterfaceStress {
     fn name(&self) -> &'static str {
         "antoci2007_interface_stress"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let (i, j) = (p.i, p.j);
         let d = f.d;

@@ -11,20 +11,21 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct Continuity;
 
 impl PairTerm for Continuity {
     fn name(&self) -> &'static str {
         "continuity"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let mj = f.props.mass[p.j];
         let vdw = p.vx * p.gx + p.vy * p.gy;
         if f.props.material[p.i] == f.props.material[p.j] {
             acc.drho += mj * vdw;
         } else {
-            acc.drho += f.s.rho[p.i] * mj / f.s.rho[p.j] * vdw;
+            acc.drho += f.s.rho[p.i] * f.d.vol[p.j] * vdw;
         }
     }
 }

@@ -9,6 +9,7 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct ArtificialStress {
     pub epsilon: f64,
     pub exponent: i32,
@@ -37,7 +38,7 @@ impl PairTerm for ArtificialStress {
     fn name(&self) -> &'static str {
         "gray2001_artificial_stress"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let (i, j) = (p.i, p.j);
         let d = f.d;
@@ -47,9 +48,19 @@ impl PairTerm for ArtificialStress {
         if rxx == 0.0 && ryy == 0.0 && rxy == 0.0 {
             return;
         }
-        let dp = 0.5 * (f.props.spacing[i] + f.props.spacing[j]);
-        let fij = f.kernel.w(p.r, p.h) / f.kernel.w(dp, p.h);
-        let fn_ = fij.powi(self.exponent);
+        let (si, sj) = (f.props.spacing[i], f.props.spacing[j]);
+        let inv_w_dp = if si == sj && f.props.h[i] == f.props.h[j] {
+            d.inv_w_dp[i]
+        } else {
+            1.0 / f.kernel.w_inv(0.5 * (si + sj), p.inv_h)
+        };
+        let fij = f.kernel.w_inv(p.r, p.inv_h) * inv_w_dp;
+        let fn_ = if self.exponent == 4 {
+            let f2 = fij * fij;
+            f2 * f2
+        } else {
+            fij.powi(self.exponent)
+        };
         let mj = f.props.mass[j];
         let fx = mj * fn_ * (rxx * p.gx + rxy * p.gy);
         let fy = mj * fn_ * (rxy * p.gx + ryy * p.gy);

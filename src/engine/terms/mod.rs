@@ -35,6 +35,12 @@ pub struct Derived {
     pub gxy: Vec<f64>,
     /// Damage factor 1 − D that multiplies the deviatoric stress.
     pub keep: Vec<f64>,
+    /// `1/ρ²` and the particle volume `m/ρ`, so pair terms need no division for them.
+    pub inv_rho2: Vec<f64>,
+    pub vol: Vec<f64>,
+    /// `1/h` and, with artificial stress, `1/W(Δp, h)` of the particle's own spacing.
+    pub inv_h: Vec<f64>,
+    pub inv_w_dp: Vec<f64>,
 }
 
 impl Derived {
@@ -52,6 +58,10 @@ impl Derived {
             &mut self.gyy,
             &mut self.gxy,
             &mut self.keep,
+            &mut self.inv_rho2,
+            &mut self.vol,
+            &mut self.inv_h,
+            &mut self.inv_w_dp,
         ] {
             v.resize(n, 0.0);
         }
@@ -75,8 +85,9 @@ pub struct Pair {
     pub dx: f64,
     pub dy: f64,
     pub r: f64,
-    /// Pair-averaged smoothing length `(h_i + h_j)/2`.
+    /// Pair-averaged smoothing length `(h_i + h_j)/2` and its inverse.
     pub h: f64,
+    pub inv_h: f64,
     /// `∇_i W_ij`.
     pub gx: f64,
     pub gy: f64,
@@ -101,4 +112,48 @@ pub struct Acc {
 pub trait PairTerm: Send + Sync {
     fn name(&self) -> &'static str;
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc);
+}
+
+/// The pair terms, for static dispatch: the scheme's tables hold these, so each term's `eval`
+/// is inlined into the pair loop instead of called through a vtable.
+#[derive(Debug, Clone)]
+pub enum Term {
+    Continuity(continuity::Continuity),
+    StressDivergence(momentum::StressDivergence),
+    Viscosity(monaghan1992_viscosity::MonaghanViscosity),
+    VelocityGradient(velocity_gradient::VelocityGradient),
+    ArtificialStress(gray2001_artificial_stress::ArtificialStress),
+    InterfaceStress(antoci2007_interface_stress::InterfaceStress),
+    DensityDiffusion(molteni2009_density_diffusion::DensityDiffusion),
+}
+
+impl Term {
+    fn term(&self) -> &dyn PairTerm {
+        match self {
+            Term::Continuity(t) => t,
+            Term::StressDivergence(t) => t,
+            Term::Viscosity(t) => t,
+            Term::VelocityGradient(t) => t,
+            Term::ArtificialStress(t) => t,
+            Term::InterfaceStress(t) => t,
+            Term::DensityDiffusion(t) => t,
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.term().name()
+    }
+
+    #[inline(always)]
+    pub fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
+        match self {
+            Term::Continuity(t) => t.eval(f, p, acc),
+            Term::StressDivergence(t) => t.eval(f, p, acc),
+            Term::Viscosity(t) => t.eval(f, p, acc),
+            Term::VelocityGradient(t) => t.eval(f, p, acc),
+            Term::ArtificialStress(t) => t.eval(f, p, acc),
+            Term::InterfaceStress(t) => t.eval(f, p, acc),
+            Term::DensityDiffusion(t) => t.eval(f, p, acc),
+        }
+    }
 }

@@ -9,6 +9,7 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct DensityDiffusion {
     /// δ (Molteni & Colagrossi use 0.1).
     pub delta: f64,
@@ -20,7 +21,7 @@ impl PairTerm for DensityDiffusion {
     fn name(&self) -> &'static str {
         "molteni2009_density_diffusion"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let mi = f.props.material[p.i];
         if mi != f.props.material[p.j] {
@@ -29,6 +30,6 @@ impl PairTerm for DensityDiffusion {
         let (ri, rj) = (f.s.rho[p.i], f.s.rho[p.j]);
         let xdw = -(p.dx * p.gx + p.dy * p.gy);
         let psi = 2.0 * (rj - ri) * xdw / (p.r * p.r + 0.01 * p.h * p.h);
-        acc.drho += self.delta * p.h * self.c0[mi as usize] * psi * f.props.mass[p.j] / rj;
+        acc.drho += self.delta * p.h * self.c0[mi as usize] * psi * f.d.vol[p.j];
     }
 }

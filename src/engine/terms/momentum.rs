@@ -10,22 +10,20 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct StressDivergence;
 
 impl PairTerm for StressDivergence {
     fn name(&self) -> &'static str {
         "stress_divergence"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let (i, j) = (p.i, p.j);
         let d = f.d;
         let mj = f.props.mass[j];
         let (ai, aj) = if f.props.material[i] == f.props.material[j] {
-            (
-                1.0 / (f.s.rho[i] * f.s.rho[i]),
-                1.0 / (f.s.rho[j] * f.s.rho[j]),
-            )
+            (d.inv_rho2[i], d.inv_rho2[j])
         } else {
             let a = 1.0 / (f.s.rho[i] * f.s.rho[j]);
             (a, a)

@@ -10,6 +10,7 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct MonaghanViscosity {
     pub alpha: f64,
     pub beta: f64,
@@ -21,17 +22,19 @@ impl PairTerm for MonaghanViscosity {
     fn name(&self) -> &'static str {
         "monaghan_viscosity"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let vr = p.vx * p.dx + p.vy * p.dy;
         if vr >= 0.0 {
             return;
         }
         let (i, j) = (p.i, p.j);
-        let phi = p.h * vr / (p.r * p.r + self.eta2 * p.h * p.h);
+        // φ = h v·r/D with D = r² + η²h²; Π = (−α c̄ φ + β φ²)/ρ̄, in one division.
+        let den = p.r * p.r + self.eta2 * p.h * p.h;
+        let hv = p.h * vr;
         let c = 0.5 * (f.d.c[i] + f.d.c[j]);
         let rho = 0.5 * (f.s.rho[i] + f.s.rho[j]);
-        let pi = (-self.alpha * c * phi + self.beta * phi * phi) / rho;
+        let pi = (-self.alpha * c * hv * den + self.beta * hv * hv) / (den * den * rho);
         let mj = f.props.mass[j];
         acc.ax -= mj * pi * p.gx;
         acc.ay -= mj * pi * p.gy;

@@ -7,15 +7,16 @@
 
 use super::{Acc, Fields, Pair, PairTerm};
 
+#[derive(Debug, Clone)]
 pub struct VelocityGradient;
 
 impl PairTerm for VelocityGradient {
     fn name(&self) -> &'static str {
         "velocity_gradient"
     }
-    #[inline]
+    #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let vj = f.props.mass[p.j] / f.s.rho[p.j];
+        let vj = f.d.vol[p.j];
         acc.l[0] -= vj * p.vx * p.gx;
         acc.l[1] -= vj * p.vx * p.gy;
         acc.l[2] -= vj * p.vy * p.gx;
