@@ -2,11 +2,14 @@
 //! subcommand does the work. Exit codes: 0 ok, 1 a job failed, 2 bad input.
 
 pub mod bench;
+pub mod merge;
 pub mod plan;
 pub mod query;
 pub mod report;
 pub mod run;
 pub mod simulate;
+pub mod status;
+pub mod submit;
 pub mod table;
 
 use clap::{Parser, Subcommand};
@@ -43,6 +46,12 @@ pub enum Command {
     Simulate(simulate::Args),
     /// Measure engine throughput (pairs and particle-steps per second) on fixed cases.
     Bench(bench::Args),
+    /// Submit a study's unfinished jobs as a SLURM job array, one SQLite shard per task.
+    Submit(submit::Args),
+    /// Merge SLURM task shards into the main store (idempotent, deduplicated by job key).
+    Merge(merge::Args),
+    /// Done / running / failed across the store and the SLURM shards, task by task.
+    Status(status::Args),
 }
 
 /// Output format of listing commands.
@@ -74,6 +83,9 @@ pub fn main() -> i32 {
         Command::Report(a) => report::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Submit(a) => submit::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::Status(a) => status::run(a),
     }
 }
 

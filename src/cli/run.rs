@@ -32,6 +32,38 @@ pub struct Args {
     /// Folder for the report, as `<out>/<study>/`.
     #[arg(long, default_value = "reports")]
     pub out: PathBuf,
+    /// Run only the jobs whose keys this file lists (one per line; the SLURM task script
+    /// passes its task's share).
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// This process is the store's only writer (a SLURM task's own shard): `running` rows
+    /// left by an earlier, killed attempt are run again whatever host wrote them.
+    #[arg(long)]
+    pub sole_writer: bool,
+}
+
+/// Restrict the plan to the keys listed in `file`; every listed key must be in the plan.
+fn only_keys(plan: &mut study::Plan, file: &std::path::Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| format!("{}: cannot read the key list: {e}", file.display()))?;
+    let mut wanted = std::collections::BTreeSet::new();
+    for (n, line) in text.lines().enumerate() {
+        let k = line.trim();
+        if k.is_empty() || k.starts_with('#') {
+            continue;
+        }
+        if !plan.jobs.iter().any(|j| j.key == k) {
+            return Err(format!(
+                "{}: line {}: key {k} is not a job of study {} (was the study file changed?)",
+                file.display(),
+                n + 1,
+                plan.study.name
+            ));
+        }
+        wanted.insert(k.to_string());
+    }
+    plan.jobs.retain(|j| wanted.contains(&j.key));
+    Ok(())
 }
 
 fn decide(
@@ -55,13 +87,19 @@ pub fn run(a: Args) -> i32 {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     // Everything about the input is checked before the store is touched.
-    let plan = match study::load(&a.study) {
+    let mut plan = match study::load(&a.study) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
     };
+    if let Some(f) = &a.keys {
+        if let Err(e) = only_keys(&mut plan, f) {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    }
     let mut store = match Store::open(&a.db) {
         Ok(s) => s,
         Err(e) => {
@@ -79,7 +117,10 @@ pub fn run(a: Args) -> i32 {
     };
     let queued: Vec<QueuedJob> = plan.jobs.iter().map(|j| j.queued()).collect();
     // Decide before registering: a new row is `queued`, which decides Run either way.
-    let who = Provenance::here(threads);
+    let who = Provenance {
+        sole_writer: a.sole_writer,
+        ..Provenance::here(threads)
+    };
     let mut decisions = Vec::new();
     for j in &plan.jobs {
         match decide(&store, j, &a, &who) {
@@ -138,6 +179,7 @@ pub fn run(a: Args) -> i32 {
         fail_fast: a.fail_fast,
         force: a.force,
         retry_failed: a.retry_failed,
+        sole_writer: a.sole_writer,
     };
     let started = std::time::Instant::now();
     let outcomes = match pool::run_jobs(store, &to_run, &opts) {

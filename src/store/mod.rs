@@ -6,6 +6,8 @@
 
 use crate::engine::job::JobResult;
 use rusqlite::{params, Connection, OpenFlags, OptionalExtension, TransactionBehavior};
+mod merge;
+pub use merge::MergeReport;
 use rusqlite_migration::{Migrations, M};
 use std::path::{Path, PathBuf};
 
@@ -52,7 +54,7 @@ fn uri_escape(path: &str) -> String {
 }
 
 /// Number of migrations (the schema's `user_version` once applied).
-const SCHEMA_VERSION: i64 = 1;
+pub const SCHEMA_VERSION: i64 = 2;
 
 /// Maps SQLite errors to [`StoreError::Sql`] naming the store's file.
 fn sql_err(path: &Path) -> impl Fn(rusqlite::Error) -> StoreError {
@@ -84,7 +86,10 @@ fn check_version(conn: &Connection, path: &str) -> Result<(), StoreError> {
 
 /// The migrations, embedded at compile time (`include_str!` makes Cargo track the files).
 fn migrations() -> Migrations<'static> {
-    Migrations::new(vec![M::up(include_str!("../../migrations/0001_init.sql"))])
+    Migrations::new(vec![
+        M::up(include_str!("../../migrations/0001_init.sql")),
+        M::up(include_str!("../../migrations/0002_slurm_provenance.sql")),
+    ])
 }
 
 /// Where and by whom a run happens.
@@ -95,16 +100,27 @@ pub struct Provenance {
     pub host: String,
     pub pid: u32,
     pub threads: usize,
+    /// SLURM array job and jetcut task index, when run as an array task (`SLURM_ARRAY_JOB_ID`,
+    /// `JETCUT_TASK` set by the generated script).
+    pub slurm_job_id: Option<String>,
+    pub slurm_task_id: Option<i64>,
+    /// This process is the store's only writer (a SLURM task's own shard): a `running` row
+    /// is left over from an earlier, killed attempt and is run again whatever its host.
+    pub sole_writer: bool,
 }
 
 impl Provenance {
     pub fn here(threads: usize) -> Provenance {
+        let env = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
         Provenance {
             jetcut_version: env!("CARGO_PKG_VERSION").to_string(),
             git_revision: env!("JETCUT_GIT_REVISION").to_string(),
             host: hostname(),
             pid: std::process::id(),
             threads,
+            slurm_job_id: env("SLURM_ARRAY_JOB_ID").or_else(|| env("SLURM_JOB_ID")),
+            slurm_task_id: env("JETCUT_TASK").and_then(|v| v.parse().ok()),
+            sole_writer: false,
         }
     }
 }
@@ -145,7 +161,9 @@ pub fn verdict(s: &RunState, who: &Provenance, force: bool, retry_failed: bool) 
         "failed" | "unstable" if !(force || retry_failed) => Verdict::Has(s.status.clone()),
         "running" if !force => {
             let same_host = s.host.as_deref() == Some(who.host.as_str());
-            if same_host && s.pid == Some(who.pid) {
+            if who.sole_writer {
+                Verdict::Stale
+            } else if same_host && s.pid == Some(who.pid) {
                 Verdict::Run
             } else if same_host && !s.pid.is_some_and(pid_alive) {
                 Verdict::Stale
@@ -437,7 +455,8 @@ impl Store {
             tx.execute(
                 &format!(
                     "UPDATE runs SET status = 'running', pid = ?2, host = ?3, threads = ?4,
-                       jetcut_version = ?5, git_revision = ?6, started_at = {NOW}, finished_at = NULL
+                       jetcut_version = ?5, git_revision = ?6, slurm_job_id = ?7,
+                       slurm_task_id = ?8, started_at = {NOW}, finished_at = NULL
                      WHERE key = ?1"
                 ),
                 params![
@@ -446,7 +465,9 @@ impl Store {
                     who.host,
                     who.threads as i64,
                     who.jetcut_version,
-                    who.git_revision
+                    who.git_revision,
+                    who.slurm_job_id,
+                    who.slurm_task_id
                 ],
             )
             .map_err(&sql)?;

@@ -1,8 +1,10 @@
 //! The study layer: study files ([`spec`]), the planner that expands them into keyed jobs
-//! ([`planner`]) and the job pool that runs them into the store ([`pool`]).
+//! ([`planner`]), the job pool that runs them into the store ([`pool`]), and SLURM array
+//! submission into per-task shards ([`slurm`]).
 
 pub mod planner;
 pub mod pool;
+pub mod slurm;
 pub mod spec;
 
 pub use planner::{plan, Plan, PlannedJob};

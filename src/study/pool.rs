@@ -37,6 +37,8 @@ pub struct PoolOptions {
     pub force: bool,
     /// Re-run failed jobs (`--retry-failed`).
     pub retry_failed: bool,
+    /// The store's only writer (a SLURM task's shard): stale `running` rows are re-run.
+    pub sole_writer: bool,
 }
 
 enum Msg {
@@ -66,7 +68,10 @@ pub fn run_jobs_with(
     opts: &PoolOptions,
     runner: &Runner<'_>,
 ) -> Result<Vec<Outcome>, StoreError> {
-    let who = Provenance::here(opts.threads);
+    let who = Provenance {
+        sole_writer: opts.sole_writer,
+        ..Provenance::here(opts.threads)
+    };
     // Longest estimated first; ties by key for a reproducible order.
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by(|&a, &b| {
@@ -290,6 +295,7 @@ mod tests {
             fail_fast: false,
             force: false,
             retry_failed: false,
+            sole_writer: false,
         };
         let runner = |j: &engine::Job, p: &mut dyn FnMut(&engine::Progress)| {
             let key = &plan

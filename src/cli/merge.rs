@@ -1,0 +1,114 @@
+//! `jetcut merge SHARD... --db FILE`: bring SLURM task shards into the main store, one
+//! transaction per shard, deduplicated by job key; merging twice changes nothing. A results
+//! folder stands for all of its shards.
+
+use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::store::{Store, StoreError};
+use crate::study::slurm;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Shard files (`shards/task-<t>.sqlite`) or results folders of `jetcut submit`.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Main store (created if missing).
+    #[arg(long, default_value = "jetcut.sqlite")]
+    pub db: PathBuf,
+}
+
+pub fn run(a: Args) -> i32 {
+    // Every path is checked before the store is touched.
+    let mut files = Vec::new();
+    for p in &a.shards {
+        if p.is_dir() {
+            let found = slurm::shards(p);
+            if found.is_empty() {
+                eprintln!(
+                    "error: {}: no shards/task-*.sqlite in this folder",
+                    p.display()
+                );
+                return EXIT_BAD_INPUT;
+            }
+            files.extend(found.into_iter().map(|(_, f)| f));
+        } else if p.is_file() {
+            files.push(p.clone());
+        } else {
+            eprintln!(
+                "error: {}: no such shard file or results folder",
+                p.display()
+            );
+            return EXIT_BAD_INPUT;
+        }
+    }
+    let db_abs = std::fs::canonicalize(&a.db).ok();
+    if files
+        .iter()
+        .any(|f| db_abs.is_some() && std::fs::canonicalize(f).ok() == db_abs)
+    {
+        eprintln!(
+            "error: {}: a store cannot be merged into itself",
+            a.db.display()
+        );
+        return EXIT_BAD_INPUT;
+    }
+    let mut store = match Store::open(&a.db) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return match e {
+                StoreError::Open { .. } => EXIT_BAD_INPUT,
+                StoreError::Sql { .. } => EXIT_FAILED,
+            };
+        }
+    };
+    let (mut ins, mut rep, mut dup, mut kept, mut unf) = (0, 0, 0, 0, 0);
+    let mut conflicts = Vec::new();
+    for f in &files {
+        match store.merge_shard(f) {
+            Ok(r) => {
+                eprintln!(
+                    "  {}: {} new, {} replaced, {} duplicates, {} conflicts, {} kept, {} unfinished",
+                    f.display(),
+                    r.inserted,
+                    r.replaced,
+                    r.duplicates,
+                    r.conflicts.len(),
+                    r.kept,
+                    r.unfinished
+                );
+                for k in &r.conflicts {
+                    eprintln!(
+                        "  conflict {}: the store's result differs from {}'s; the store's is kept",
+                        &k[..12.min(k.len())],
+                        f.display()
+                    );
+                }
+                ins += r.inserted;
+                rep += r.replaced;
+                dup += r.duplicates;
+                kept += r.kept;
+                unf += r.unfinished;
+                conflicts.extend(r.conflicts);
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return match e {
+                    StoreError::Open { .. } => EXIT_BAD_INPUT,
+                    StoreError::Sql { .. } => EXIT_FAILED,
+                };
+            }
+        }
+    }
+    eprintln!(
+        "merged {} shard(s) into {}: {ins} new, {rep} replaced, {dup} duplicates, {} conflicts, {kept} kept, {unf} unfinished",
+        files.len(),
+        a.db.display(),
+        conflicts.len()
+    );
+    if conflicts.is_empty() {
+        EXIT_OK
+    } else {
+        EXIT_FAILED
+    }
+}

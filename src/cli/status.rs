@@ -1,0 +1,222 @@
+//! `jetcut status STUDY.json`: done / running / failed across the main store and the SLURM
+//! shards, task by task, with each array task's place in the SLURM queue; tasks that left the
+//! queue with unfinished jobs (killed, timed out, failed) are named for resubmission.
+
+use super::table::render;
+use super::{Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::study;
+use crate::study::slurm::{self, Manifest};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Study file (studies/*.json).
+    pub study: PathBuf,
+    /// Main store.
+    #[arg(long, default_value = "jetcut.sqlite")]
+    pub db: PathBuf,
+    /// Results folder of `jetcut submit` (default `slurm/<study>`).
+    #[arg(long)]
+    pub results: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+pub fn run(a: Args) -> i32 {
+    let plan = match study::load(&a.study) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let name = &plan.study.name;
+    let dir = a
+        .results
+        .clone()
+        .unwrap_or_else(|| slurm::default_results(name));
+    let manifest = match Manifest::load(&dir, name) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let main = match slurm::statuses(&a.db) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: store {e}");
+            return EXIT_FAILED;
+        }
+    };
+    let mut shard_states: BTreeMap<usize, BTreeMap<String, String>> = BTreeMap::new();
+    for (t, p) in slurm::shards(&dir) {
+        match slurm::statuses(&p) {
+            Ok(s) => {
+                shard_states.insert(t, s);
+            }
+            Err(e) => {
+                eprintln!("error: shard {e}");
+                return EXIT_FAILED;
+            }
+        }
+    }
+    let ids: Vec<String> = manifest
+        .rounds
+        .iter()
+        .flat_map(|r| r.submissions.iter().map(|s| s.array_job_id.clone()))
+        .collect();
+    let (queue, queue_note) = match slurm::queue(&ids) {
+        Ok(q) => (Some(q), None),
+        Err(e) => (None, Some(e)),
+    };
+    let slurm_state = |task: usize| -> String {
+        let Some(q) = &queue else {
+            return "?".into();
+        };
+        for r in &manifest.rounds {
+            for s in &r.submissions {
+                if (s.offset..s.offset + s.count).contains(&task) {
+                    return q
+                        .get(&(s.array_job_id.clone(), task - s.offset))
+                        .cloned()
+                        .unwrap_or_else(|| "-".into());
+                }
+            }
+        }
+        "not submitted".into()
+    };
+
+    // The further status of each key across the store and every shard: a job a killed task
+    // left unfinished and a later task finished counts as done for both.
+    let mut all = main.clone();
+    for s in shard_states.values() {
+        slurm::combine(&mut all, s.clone());
+    }
+    let mut rows = Vec::new();
+    let mut json = Vec::new();
+    let mut incomplete = Vec::new();
+    for (t, round, keys) in manifest.tasks() {
+        let mut count: BTreeMap<&str, usize> = BTreeMap::new();
+        for k in keys {
+            let s = all.get(k).map_or("not started", |s| match s.as_str() {
+                "queued" => "not started",
+                "unstable" => "failed",
+                s => s,
+            });
+            *count.entry(s).or_default() += 1;
+        }
+        let c = |s: &str| count.get(s).copied().unwrap_or(0);
+        let sl = slurm_state(t);
+        let in_queue = matches!(
+            sl.as_str(),
+            "PENDING"
+                | "RUNNING"
+                | "CONFIGURING"
+                | "COMPLETING"
+                | "REQUEUED"
+                | "RESIZING"
+                | "SUSPENDED"
+        );
+        let open = c("not started") + c("running");
+        let verdict = if open == 0 {
+            "complete"
+        } else if in_queue || sl == "?" || sl == "not submitted" {
+            "in progress"
+        } else {
+            incomplete.push(t);
+            "incomplete"
+        };
+        rows.push(vec![
+            t.to_string(),
+            round.to_string(),
+            keys.len().to_string(),
+            c("done").to_string(),
+            c("failed").to_string(),
+            c("running").to_string(),
+            c("not started").to_string(),
+            sl.clone(),
+            verdict.to_string(),
+        ]);
+        json.push(serde_json::json!({
+            "task": t, "round": round, "jobs": keys.len(), "done": c("done"),
+            "failed": c("failed"), "running": c("running"), "not_started": c("not started"),
+            "slurm": sl, "state": verdict,
+        }));
+    }
+    // The study as a whole.
+    let mut total: BTreeMap<&str, usize> = BTreeMap::new();
+    for j in &plan.jobs {
+        let s = match all.get(&j.key).map(String::as_str) {
+            Some("done") => "done",
+            Some("failed" | "unstable") => "failed",
+            Some("running") => "running",
+            _ => "not done",
+        };
+        *total.entry(s).or_default() += 1;
+    }
+    let merged = plan
+        .jobs
+        .iter()
+        .filter(|j| main.get(&j.key).map(String::as_str) == Some("done"))
+        .count();
+    let t = |s: &str| total.get(s).copied().unwrap_or(0);
+    match a.format {
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "study": name, "jobs": plan.jobs.len(), "done": t("done"),
+                "running": t("running"), "failed": t("failed"), "not_done": t("not done"),
+                "merged": merged, "tasks": json, "incomplete_tasks": incomplete,
+            }))
+            .expect("serialises")
+        ),
+        Format::Csv | Format::Table => {
+            let header: Vec<String> = [
+                "task",
+                "round",
+                "jobs",
+                "done",
+                "failed",
+                "running",
+                "not_started",
+                "slurm",
+                "state",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+            if a.format == Format::Csv {
+                print!("{}", super::table::csv(&header, &rows));
+            } else {
+                if !rows.is_empty() {
+                    print!("{}", render(&header, &rows));
+                }
+                println!(
+                    "study {name}: {} jobs: {} done, {} running, {} failed, {} not done; {merged} done in the store {}",
+                    plan.jobs.len(),
+                    t("done"),
+                    t("running"),
+                    t("failed"),
+                    t("not done"),
+                    a.db.display()
+                );
+            }
+        }
+    }
+    if let Some(n) = queue_note {
+        eprintln!("note: SLURM queue not read ({n}); task states marked ?");
+    }
+    if !incomplete.is_empty() {
+        let list: Vec<String> = incomplete.iter().map(|t| t.to_string()).collect();
+        eprintln!(
+            "incomplete tasks (left the queue with jobs unfinished): {}; `jetcut submit {} --slurm --results {}` resubmits their jobs alone",
+            list.join(", "),
+            a.study.display(),
+            dir.display()
+        );
+    }
+    EXIT_OK
+}

@@ -1,0 +1,303 @@
+//! `jetcut submit STUDY.json --slurm`: pack the study's unfinished jobs into SLURM array tasks,
+//! write the array script and, unless `--dry-run`, submit it with `sbatch`. See
+//! [`crate::study::slurm`] for the results folder.
+
+use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::study::slurm::{self, Manifest, Round, ScriptSettings, Submission};
+use crate::study::{self, PlannedJob};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Study file (studies/*.json).
+    pub study: PathBuf,
+    /// Submit as a SLURM job array (SLURM is the scheduler jetcut drives).
+    #[arg(long, required = true)]
+    pub slurm: bool,
+    /// Array tasks to pack the jobs into (default: about 10 minutes of estimated work each,
+    /// at most one per job).
+    #[arg(long)]
+    pub tasks: Option<usize>,
+    /// At most this many tasks running at once (`%K` of `--array`).
+    #[arg(long)]
+    pub throttle: Option<usize>,
+    /// SLURM partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task, in SLURM's format (`MM`, `HH:MM:SS`, `D-HH:MM`, ...).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task (the task's worker threads).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Shared results folder for the script, key lists, shards and logs (default
+    /// `slurm/<study>`). It must be visible from every node.
+    #[arg(long)]
+    pub results: Option<PathBuf>,
+    /// Main store: jobs done there are not submitted.
+    #[arg(long, default_value = "jetcut.sqlite")]
+    pub db: PathBuf,
+    /// Submit failed and unstable jobs again.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Write everything but do not call `sbatch`.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// SLURM time formats: minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS.
+fn valid_time(t: &str) -> bool {
+    let (days, rest) = match t.split_once('-') {
+        Some((d, r)) => (Some(d), r),
+        None => (None, t),
+    };
+    let num = |s: &str| !s.is_empty() && s.len() <= 4 && s.chars().all(|c| c.is_ascii_digit());
+    let parts: Vec<&str> = rest.split(':').collect();
+    days.is_none_or(num) && parts.len() <= 3 && parts.iter().all(|p| num(p))
+}
+
+fn bad(msg: String) -> i32 {
+    eprintln!("error: {msg}");
+    EXIT_BAD_INPUT
+}
+
+fn failed(msg: String) -> i32 {
+    eprintln!("error: {msg}");
+    EXIT_FAILED
+}
+
+pub fn run(a: Args) -> i32 {
+    for (flag, v) in [
+        ("--tasks", a.tasks),
+        ("--throttle", a.throttle),
+        ("--cpus-per-task", Some(a.cpus_per_task)),
+    ] {
+        if v == Some(0) {
+            return bad(format!("{flag}: must be at least 1"));
+        }
+    }
+    if let Some(t) = &a.time {
+        if !valid_time(t) {
+            return bad(format!(
+                "--time {t:?}: not a SLURM time (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS)"
+            ));
+        }
+    }
+    if let Some(p) = &a.partition {
+        if p.is_empty() || p.chars().any(|c| c.is_whitespace()) {
+            return bad(format!("--partition {p:?}: not a partition name"));
+        }
+    }
+    let plan = match study::load(&a.study) {
+        Ok(p) => p,
+        Err(e) => return bad(e.to_string()),
+    };
+    let name = plan.study.name.clone();
+    let dir = a
+        .results
+        .clone()
+        .unwrap_or_else(|| slurm::default_results(&name));
+    for sub in ["rounds", "tasks", "shards", "logs"] {
+        if let Err(e) = std::fs::create_dir_all(dir.join(sub)) {
+            return bad(format!(
+                "{}: cannot create the results folder: {e}",
+                dir.display()
+            ));
+        }
+    }
+    let dir = match std::fs::canonicalize(&dir) {
+        Ok(d) => d,
+        Err(e) => return bad(format!("{}: {e}", dir.display())),
+    };
+    let mut manifest = match Manifest::load(&dir, &name) {
+        Ok(m) => m,
+        Err(e) => return bad(e),
+    };
+
+    // What is finished (main store and every shard) and what a live task still holds.
+    let mut states = match slurm::statuses(&a.db) {
+        Ok(s) => s,
+        Err(e) => return failed(format!("store {e}")),
+    };
+    for (_, shard) in slurm::shards(&dir) {
+        match slurm::statuses(&shard) {
+            Ok(s) => slurm::combine(&mut states, s),
+            Err(e) => return failed(format!("shard {e}")),
+        }
+    }
+    let ids: Vec<String> = manifest
+        .rounds
+        .iter()
+        .flat_map(|r| r.submissions.iter().map(|s| s.array_job_id.clone()))
+        .collect();
+    let queued = match slurm::queue(&ids) {
+        Ok(q) => q,
+        Err(e) if a.dry_run => {
+            eprintln!("warning: {e}; treating no task as queued");
+            BTreeMap::new()
+        }
+        Err(e) => return failed(e),
+    };
+    let live: BTreeSet<usize> = queued
+        .keys()
+        .filter_map(|(job, idx)| manifest.task_of(job, *idx))
+        .collect();
+    let in_flight: BTreeSet<&str> = manifest
+        .tasks()
+        .into_iter()
+        .filter(|(t, _, _)| live.contains(t))
+        .flat_map(|(_, _, keys)| keys.iter().map(String::as_str))
+        .collect();
+    let finished = |k: &str| match states.get(k).map(String::as_str) {
+        Some("done") => true,
+        Some("failed" | "unstable") => !a.retry_failed,
+        _ => false,
+    };
+    let remaining: Vec<&PlannedJob> = plan
+        .jobs
+        .iter()
+        .filter(|j| !finished(&j.key) && !in_flight.contains(j.key.as_str()))
+        .collect();
+    let done = plan.jobs.iter().filter(|j| finished(&j.key)).count();
+    let flying = plan
+        .jobs
+        .iter()
+        .filter(|j| in_flight.contains(j.key.as_str()))
+        .count();
+    eprintln!(
+        "study {name}: {} jobs: {done} finished, {flying} in queued or running tasks, {} to submit",
+        plan.jobs.len(),
+        remaining.len()
+    );
+    if remaining.is_empty() {
+        eprintln!("nothing to submit");
+        return EXIT_OK;
+    }
+
+    let jobs: Vec<(String, f64)> = remaining
+        .iter()
+        .map(|j| (j.key.clone(), j.estimate.seconds_one_core))
+        .collect();
+    let total: f64 = jobs.iter().map(|j| j.1).sum();
+    let ntasks = a
+        .tasks
+        .unwrap_or_else(|| slurm::default_tasks(total, jobs.len()));
+    let tasks = slurm::pack(&jobs, ntasks);
+    let round = manifest.rounds.len();
+    let first = manifest.task_count();
+    let rdir = slurm::round_dir(&dir, round);
+    let jetcut = match std::env::current_exe().and_then(std::fs::canonicalize) {
+        Ok(p) => p,
+        Err(e) => return failed(format!("cannot locate the jetcut binary: {e}")),
+    };
+    let script = slurm::script(&ScriptSettings {
+        study: name.clone(),
+        jetcut,
+        results: dir.clone(),
+        round,
+        cpus_per_task: a.cpus_per_task,
+        partition: a.partition.clone(),
+        time: a.time.clone(),
+    });
+    let script_path = rdir.join("jetcut.sbatch");
+    let write = |p: &Path, text: &[u8]| {
+        std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    let written = std::fs::create_dir_all(&rdir)
+        .map_err(|e| format!("{}: {e}", rdir.display()))
+        .and_then(|_| {
+            std::fs::copy(&a.study, rdir.join("study.json"))
+                .map(|_| ())
+                .map_err(|e| format!("{}: {e}", a.study.display()))
+        })
+        .and_then(|_| write(&script_path, script.as_bytes()))
+        .and_then(|_| {
+            tasks.iter().enumerate().try_for_each(|(k, keys)| {
+                write(
+                    &slurm::keys_path(&dir, first + k),
+                    (keys.join("\n") + "\n").as_bytes(),
+                )
+            })
+        });
+    if let Err(e) = written {
+        return failed(e);
+    }
+    manifest.rounds.push(Round {
+        first_task: first,
+        tasks: tasks.clone(),
+        submissions: Vec::new(),
+    });
+    if let Err(e) = manifest.save(&dir) {
+        return failed(e);
+    }
+    let max = if a.dry_run {
+        slurm::max_array_size().unwrap_or(1001)
+    } else {
+        match slurm::max_array_size() {
+            Ok(m) => m,
+            Err(e) => return failed(e),
+        }
+    };
+    let arrays = slurm::split_arrays(first, tasks.len(), max);
+    eprintln!(
+        "round {round}: {} jobs in {} tasks ({first}–{}), {} array(s); script {}",
+        remaining.len(),
+        tasks.len(),
+        first + tasks.len() - 1,
+        arrays.len(),
+        script_path.display()
+    );
+    for (offset, count) in arrays {
+        if a.dry_run {
+            let throttle = a.throttle.map(|k| format!("%{k}")).unwrap_or_default();
+            eprintln!(
+                "  dry run, not submitted: sbatch --array=0-{}{throttle} --export=ALL,JETCUT_TASK_OFFSET={offset} {}",
+                count - 1,
+                script_path.display()
+            );
+            continue;
+        }
+        match slurm::sbatch(&script_path, offset, count, a.throttle) {
+            Ok(id) => {
+                println!("{id}");
+                eprintln!("  array job {id}: tasks {offset}–{}", offset + count - 1);
+                manifest
+                    .rounds
+                    .last_mut()
+                    .expect("round just pushed")
+                    .submissions
+                    .push(Submission {
+                        array_job_id: id,
+                        offset,
+                        count,
+                    });
+                if let Err(e) = manifest.save(&dir) {
+                    return failed(e);
+                }
+            }
+            Err(e) => return failed(e),
+        }
+    }
+    eprintln!(
+        "then: jetcut status {} --results {}; jetcut merge {} --db {}",
+        a.study.display(),
+        dir.display(),
+        dir.display(),
+        a.db.display()
+    );
+    EXIT_OK
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn slurm_time_formats() {
+        for t in ["30", "30:00", "01:00:00", "2-0", "2-12:00", "1-00:00:00"] {
+            assert!(super::valid_time(t), "{t}");
+        }
+        for t in ["", "1h", "1:2:3:4", "a-1", "-1", "1:"] {
+            assert!(!super::valid_time(t), "{t}");
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! Merging SLURM task shards into a store: transactional (one transaction per shard),
+//! idempotent (a second merge finds only duplicates) and deduplicated by job key. A run is
+//! copied whole (its row with provenance: host, array job and task id; its history, probe
+//! samples and final state).
+//!
+//! Per key, shard row against store row:
+//! - store has none, or `queued`, or a `running` row of a process that is gone → copied;
+//! - store `failed`/`unstable`, shard `done` → replaced by the result;
+//! - both `done` → duplicate when every result column is equal, else a conflict: the store
+//!   keeps its row and the merge reports the key;
+//! - shard not finished (`queued`, `running`) → not merged (the task is still on it or was
+//!   killed: `jetcut status` shows it, `jetcut submit` resubmits it).
+
+use super::{hostname, pid_alive, sql_err, Store, StoreError, SCHEMA_VERSION};
+use rusqlite::{params, OptionalExtension, TransactionBehavior};
+use std::path::Path;
+
+/// Columns that make a result; two `done` rows of one key must agree on all of them.
+const RESULT_COLUMNS: [&str; 15] = [
+    "config_json",
+    "cut_depth_mm",
+    "cut_width_mm",
+    "damaged_area_mm2",
+    "failed_particles",
+    "peak_rock_pressure_pa",
+    "peak_rock_compressive_syy_pa",
+    "peak_water_pressure_pa",
+    "peak_strain_rate_1_s",
+    "particles",
+    "steps",
+    "pair_evaluations",
+    "mass_drift_rel",
+    "momentum_drift_rel",
+    "energy_growth_rel",
+];
+
+/// What one shard brought.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MergeReport {
+    pub inserted: usize,
+    pub replaced: usize,
+    pub duplicates: usize,
+    /// Keys whose stored result differs from the shard's (the store's row is kept).
+    pub conflicts: Vec<String>,
+    /// Shard rows that lost to a better store row (shard failed, store done), or whose store
+    /// row is held by a live local process.
+    pub kept: usize,
+    /// Shard rows not finished (queued or running).
+    pub unfinished: usize,
+}
+
+enum Action {
+    Copy { replace: bool },
+    Compare,
+    Keep,
+}
+
+impl Store {
+    /// Merge one shard (a store written by `jetcut run --sole-writer`) into this store.
+    pub fn merge_shard(&mut self, shard: &Path) -> Result<MergeReport, StoreError> {
+        let p = shard.display().to_string();
+        // Checks the file is a jetcut store of a schema this binary reads.
+        let ro = Store::open_read_only(shard)?;
+        let version: i64 = ro
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .map_err(sql_err(shard))?;
+        drop(ro);
+        if version != SCHEMA_VERSION {
+            return Err(StoreError::Open {
+                path: p,
+                message: format!(
+                    "shard schema version {version}, this jetcut's is {SCHEMA_VERSION}: merge with the jetcut that wrote it"
+                ),
+            });
+        }
+        let abs = std::fs::canonicalize(shard).map_err(|e| StoreError::Open {
+            path: p.clone(),
+            message: e.to_string(),
+        })?;
+        let uri = format!("file:{}?mode=ro", super::uri_escape(&abs.to_string_lossy()));
+        let sql = sql_err(&self.path);
+        // Rows are replaced in place (delete children, then INSERT OR REPLACE the run) while
+        // study_runs keeps pointing at the key, so foreign keys are off during the merge.
+        self.conn
+            .pragma_update(None, "foreign_keys", "OFF")
+            .map_err(&sql)?;
+        self.conn
+            .execute("ATTACH DATABASE ?1 AS shard", [&uri])
+            .map_err(sql_err(shard))?;
+        let result = self.merge_attached();
+        let _ = self.conn.execute("DETACH DATABASE shard", []);
+        let _ = self.conn.pragma_update(None, "foreign_keys", "ON");
+        result
+    }
+
+    fn merge_attached(&mut self) -> Result<MergeReport, StoreError> {
+        let sql = sql_err(&self.path);
+        let here = hostname();
+        let tx = self
+            .conn
+            .transaction_with_behavior(TransactionBehavior::Immediate)
+            .map_err(&sql)?;
+        let mut report = MergeReport::default();
+        let rows: Vec<(String, String)> = {
+            let mut st = tx
+                .prepare("SELECT key, status FROM shard.runs ORDER BY key")
+                .map_err(&sql)?;
+            let it = st
+                .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+                .map_err(&sql)?;
+            it.collect::<Result<_, _>>().map_err(&sql)?
+        };
+        let same = format!(
+            "SELECT {} FROM main.runs m JOIN shard.runs s ON m.key = s.key WHERE m.key = ?1",
+            RESULT_COLUMNS
+                .iter()
+                .map(|c| format!("(m.{c} IS s.{c})"))
+                .collect::<Vec<_>>()
+                .join(" AND ")
+        );
+        for (key, status) in rows {
+            if !matches!(status.as_str(), "done" | "failed" | "unstable") {
+                report.unfinished += 1;
+                continue;
+            }
+            let mine: Option<(String, Option<u32>, Option<String>)> = tx
+                .query_row(
+                    "SELECT status, pid, host FROM main.runs WHERE key = ?1",
+                    [&key],
+                    |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+                )
+                .optional()
+                .map_err(&sql)?;
+            let action = match &mine {
+                None => Action::Copy { replace: false },
+                Some((s, pid, host)) => match s.as_str() {
+                    "queued" => Action::Copy { replace: true },
+                    "running" => {
+                        let live =
+                            host.as_deref() == Some(here.as_str()) && pid.is_some_and(pid_alive);
+                        if live {
+                            Action::Keep
+                        } else {
+                            Action::Copy { replace: true }
+                        }
+                    }
+                    "done" if status == "done" => Action::Compare,
+                    "done" => Action::Keep,
+                    // failed/unstable in the store
+                    _ if status == "done" => Action::Copy { replace: true },
+                    _ => Action::Compare,
+                },
+            };
+            match action {
+                Action::Keep => report.kept += 1,
+                Action::Compare => {
+                    let equal: bool = tx.query_row(&same, [&key], |r| r.get(0)).map_err(&sql)?;
+                    if equal {
+                        report.duplicates += 1;
+                    } else {
+                        report.conflicts.push(key);
+                    }
+                }
+                Action::Copy { replace } => {
+                    for t in ["history", "probe_samples", "final_states"] {
+                        tx.execute(&format!("DELETE FROM main.{t} WHERE key = ?1"), [&key])
+                            .map_err(&sql)?;
+                    }
+                    tx.execute(
+                        "INSERT OR REPLACE INTO main.runs SELECT * FROM shard.runs WHERE key = ?1",
+                        [&key],
+                    )
+                    .map_err(&sql)?;
+                    for t in ["history", "probe_samples", "final_states"] {
+                        tx.execute(
+                            &format!("INSERT INTO main.{t} SELECT * FROM shard.{t} WHERE key = ?1"),
+                            params![&key],
+                        )
+                        .map_err(&sql)?;
+                    }
+                    if replace {
+                        report.replaced += 1;
+                    } else {
+                        report.inserted += 1;
+                    }
+                }
+            }
+        }
+        tx.execute(
+            "INSERT OR IGNORE INTO main.studies SELECT * FROM shard.studies",
+            [],
+        )
+        .map_err(&sql)?;
+        tx.execute(
+            "INSERT OR IGNORE INTO main.study_runs SELECT * FROM shard.study_runs
+             WHERE key IN (SELECT key FROM main.runs)",
+            [],
+        )
+        .map_err(&sql)?;
+        tx.commit().map_err(&sql)?;
+        Ok(report)
+    }
+}
