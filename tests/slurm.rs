@@ -31,7 +31,7 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// 6 jobs of ≈0.5–1 s each on a coarse block (long enough to kill one while it runs).
+/// 6 jobs of ≈0.5–1 s each on a coarse block.
 fn study() -> Value {
     json!({
         "name": "cluster",
@@ -234,13 +234,21 @@ impl Cluster {
                 .iter()
                 .any(|d| Path::new(d).join(b).exists())
         });
-        if !have {
+        // The private cluster's daemons run as root (SlurmUser=root).
+        let root = Command::new("id")
+            .arg("-u")
+            .output()
+            .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+        let why = match (have, root) {
+            (false, _) => Some("SLURM (Debian slurm-wlm and munge) is not installed here"),
+            (true, false) => Some("the test cluster's daemons need root"),
+            _ => None,
+        };
+        if let Some(why) = why {
             if std::env::var("JETCUT_REQUIRE_SLURM").is_ok_and(|v| v == "1") {
-                panic!("SLURM is required here (JETCUT_REQUIRE_SLURM=1) but slurm-wlm/munge are not installed");
+                panic!("SLURM is required here (JETCUT_REQUIRE_SLURM=1), but {why}");
             }
-            eprintln!(
-                "SKIPPED: SLURM (Debian slurm-wlm and munge) is not installed here; .ci/run installs it"
-            );
+            eprintln!("SKIPPED: {why}; .ci/run installs SLURM and runs this test as root");
             return None;
         }
         let dir = tempfile::tempdir().unwrap();
@@ -319,7 +327,11 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
     let conf = cluster.conf.clone();
     let d = tempfile::tempdir().unwrap();
     let f = d.path().join("study.json");
-    std::fs::write(&f, study().to_string()).unwrap();
+    // Plus one long job (≈5 s): packing puts the longest job into task 0, which the test
+    // kills while that job runs.
+    let mut st = study();
+    st["extra_jobs"] = json!([{ "velocity_m_s": 300, "parameters": { "end_time_us": 150 } }]);
+    std::fs::write(&f, st.to_string()).unwrap();
     let reference = d.path().join("reference.sqlite");
     let o = jetcut(&["run", s(&f), "--db", s(&reference), "--no-report"], None);
     assert!(o.status.success(), "{}", text(&o));
@@ -353,19 +365,19 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
             .collect();
         (ids, o)
     };
-    // 6 tasks of one job each: two arrays, as the test cluster's MaxArraySize is 4.
-    let (ids, o) = submit("6");
+    // 7 tasks of one job each: two arrays, as the test cluster's MaxArraySize is 4.
+    let (ids, o) = submit("7");
     assert_eq!(ids.len(), 2, "{}", text(&o));
     let script = std::fs::read_to_string(results_dir.join("rounds/0/jetcut.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --time=10:00"), "{script}");
 
-    // Kill task 1 while its job runs.
-    let shard1 = results_dir.join("shards/task-1.sqlite");
+    // Kill task 0 while its (long) job runs.
+    let shard0 = results_dir.join("shards/task-0.sqlite");
     let t0 = Instant::now();
     loop {
-        let running = shard1.exists()
+        let running = shard0.exists()
             && rusqlite::Connection::open_with_flags(
-                &shard1,
+                &shard0,
                 rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY,
             )
             .and_then(|c| {
@@ -381,13 +393,13 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
         }
         assert!(
             t0.elapsed() < Duration::from_secs(120),
-            "task 1 never started its job"
+            "task 0 never started its job"
         );
         std::thread::sleep(Duration::from_millis(20));
     }
     let k = Command::new("scancel")
         .env("SLURM_CONF", &conf)
-        .arg(format!("{}_1", ids[0]))
+        .arg(format!("{}_0", ids[0]))
         .status()
         .unwrap();
     assert!(k.success());
@@ -395,28 +407,28 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
 
     // status finds it; the other five are complete.
     let st = status_json(&f, &main, &results_dir, &conf);
-    assert_eq!(st["incomplete_tasks"], json!([1]), "{st:#}");
-    assert_eq!(st["done"], json!(5), "{st:#}");
+    assert_eq!(st["incomplete_tasks"], json!([0]), "{st:#}");
+    assert_eq!(st["done"], json!(6), "{st:#}");
     let unfinished: Vec<String> = {
-        let keys = std::fs::read_to_string(results_dir.join("tasks/1.keys")).unwrap();
+        let keys = std::fs::read_to_string(results_dir.join("tasks/0.keys")).unwrap();
         keys.lines().map(str::to_string).collect()
     };
 
     // Resubmitting submits that task's job alone.
-    let (ids2, o) = submit("6");
+    let (ids2, o) = submit("7");
     assert_eq!(ids2.len(), 1, "{}", text(&o));
-    let again = std::fs::read_to_string(results_dir.join("tasks/6.keys")).unwrap();
+    let again = std::fs::read_to_string(results_dir.join("tasks/7.keys")).unwrap();
     assert_eq!(
         again.lines().map(str::to_string).collect::<Vec<_>>(),
         unfinished
     );
-    assert!(!results_dir.join("tasks/7.keys").exists());
+    assert!(!results_dir.join("tasks/8.keys").exists());
     cluster.wait_gone(&ids2);
     let st = status_json(&f, &main, &results_dir, &conf);
-    assert_eq!(st["done"], json!(6), "{st:#}");
+    assert_eq!(st["done"], json!(7), "{st:#}");
     assert_eq!(st["incomplete_tasks"], json!([]), "{st:#}");
     // Nothing left: a third submit submits nothing.
-    let (ids3, _) = submit("6");
+    let (ids3, _) = submit("7");
     assert!(ids3.is_empty());
 
     // Merge: equal to the local run bit for bit, with the SLURM provenance kept.
@@ -431,7 +443,7 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
             |r| r.get(0),
         )
         .unwrap();
-    assert_eq!(with_ids, 6);
+    assert_eq!(with_ids, 7);
     drop(c);
     let before = dump(&main);
     let o = jetcut(&["merge", s(&results_dir), "--db", s(&main)], None);
@@ -439,5 +451,5 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
     assert!(String::from_utf8_lossy(&o.stderr).contains(" 0 new, 0 replaced,"));
     assert_eq!(dump(&main), before, "merging twice changed the store");
     let st = status_json(&f, &main, &results_dir, &conf);
-    assert_eq!(st["merged"], json!(6), "{st:#}");
+    assert_eq!(st["merged"], json!(7), "{st:#}");
 }

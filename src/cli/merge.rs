@@ -3,7 +3,7 @@
 //! folder stands for all of its shards.
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
-use crate::store::{Store, StoreError};
+use crate::store::Store;
 use crate::study::slurm;
 use std::path::PathBuf;
 
@@ -54,17 +54,18 @@ pub fn run(a: Args) -> i32 {
     }
     let mut store = match Store::open(&a.db) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return match e {
-                StoreError::Open { .. } => EXIT_BAD_INPUT,
-                StoreError::Sql { .. } => EXIT_FAILED,
-            };
-        }
+        Err(e) => return super::store_exit(&e),
     };
     let (mut ins, mut rep, mut dup, mut kept, mut unf) = (0, 0, 0, 0, 0);
     let mut conflicts = Vec::new();
     for f in &files {
+        if slurm::shard_is_empty(f) {
+            eprintln!(
+                "  {}: empty (its task had not started), skipped",
+                f.display()
+            );
+            continue;
+        }
         match store.merge_shard(f) {
             Ok(r) => {
                 eprintln!(
@@ -80,7 +81,7 @@ pub fn run(a: Args) -> i32 {
                 for k in &r.conflicts {
                     eprintln!(
                         "  conflict {}: the store's result differs from {}'s; the store's is kept",
-                        &k[..12.min(k.len())],
+                        k.chars().take(12).collect::<String>(),
                         f.display()
                     );
                 }
@@ -91,13 +92,7 @@ pub fn run(a: Args) -> i32 {
                 unf += r.unfinished;
                 conflicts.extend(r.conflicts);
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return match e {
-                    StoreError::Open { .. } => EXIT_BAD_INPUT,
-                    StoreError::Sql { .. } => EXIT_FAILED,
-                };
-            }
+            Err(e) => return super::store_exit(&e),
         }
     }
     eprintln!(

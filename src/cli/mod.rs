@@ -89,6 +89,16 @@ pub fn main() -> i32 {
     }
 }
 
+/// Print a store error and give its exit code: a path that cannot hold a store (or a file
+/// that is not one) is bad input; a failing store is a failure.
+pub fn store_exit(e: &crate::store::StoreError) -> i32 {
+    eprintln!("error: {e}");
+    match e {
+        crate::store::StoreError::Open { .. } => EXIT_BAD_INPUT,
+        crate::store::StoreError::Sql { .. } => EXIT_FAILED,
+    }
+}
+
 /// Run `f` on a rayon pool of `threads` threads (all cores when None).
 pub fn with_threads<T: Send>(
     threads: Option<usize>,

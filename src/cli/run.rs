@@ -3,7 +3,7 @@
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::engine::PHYSICS_VERSION;
-use crate::store::{verdict, Provenance, QueuedJob, Store, Verdict};
+use crate::store::{verdict, Journal, Provenance, QueuedJob, Store, Verdict};
 use crate::study::{self, pool, PlannedJob};
 use std::path::PathBuf;
 
@@ -37,7 +37,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub keys: Option<PathBuf>,
     /// This process is the store's only writer (a SLURM task's own shard): `running` rows
-    /// left by an earlier, killed attempt are run again whatever host wrote them.
+    /// left by an earlier, killed attempt are run again whatever host wrote them, and the
+    /// store uses a rollback journal (readable from other hosts over a network filesystem).
     #[arg(long)]
     pub sole_writer: bool,
 }
@@ -100,16 +101,16 @@ pub fn run(a: Args) -> i32 {
             return EXIT_BAD_INPUT;
         }
     }
-    let mut store = match Store::open(&a.db) {
+    // A shard (one writer, maybe on a network filesystem read from other hosts) uses a
+    // rollback journal; WAL needs shared memory between its readers and writer.
+    let journal = if a.sole_writer {
+        Journal::Delete
+    } else {
+        Journal::Wal
+    };
+    let mut store = match Store::open_with(&a.db, journal) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            // A path that cannot hold a store is bad input; a failing store is a failure.
-            return match e {
-                crate::store::StoreError::Open { .. } => EXIT_BAD_INPUT,
-                crate::store::StoreError::Sql { .. } => EXIT_FAILED,
-            };
-        }
+        Err(e) => return super::store_exit(&e),
     };
     let store_fail = |e: crate::store::StoreError| {
         eprintln!("error: store {e}");

@@ -110,20 +110,14 @@ pub fn run(a: Args) -> i32 {
         }
         let c = |s: &str| count.get(s).copied().unwrap_or(0);
         let sl = slurm_state(t);
-        let in_queue = matches!(
-            sl.as_str(),
-            "PENDING"
-                | "RUNNING"
-                | "CONFIGURING"
-                | "COMPLETING"
-                | "REQUEUED"
-                | "RESIZING"
-                | "SUSPENDED"
-        );
+        // Whatever squeue lists has not ended (the same rule as `submit`'s).
+        let in_queue = !matches!(sl.as_str(), "-" | "?" | "not submitted");
         let open = c("not started") + c("running");
         let verdict = if open == 0 {
             "complete"
-        } else if in_queue || sl == "?" || sl == "not submitted" {
+        } else if sl == "not submitted" {
+            "not submitted"
+        } else if in_queue || sl == "?" {
             "in progress"
         } else {
             incomplete.push(t);

@@ -110,22 +110,25 @@ pub fn run(a: Args) -> i32 {
         Ok(d) => d,
         Err(e) => return bad(format!("{}: {e}", dir.display())),
     };
+    // One submit at a time per results folder (they would number the same tasks).
+    let lock_path = dir.join(".submit.lock");
+    let lock = match std::fs::File::create(&lock_path) {
+        Ok(f) => f,
+        Err(e) => return failed(format!("{}: {e}", lock_path.display())),
+    };
+    if lock.try_lock().is_err() {
+        return failed(format!(
+            "{}: another `jetcut submit` is writing this results folder",
+            dir.display()
+        ));
+    }
     let mut manifest = match Manifest::load(&dir, &name) {
         Ok(m) => m,
         Err(e) => return bad(e),
     };
 
-    // What is finished (main store and every shard) and what a live task still holds.
-    let mut states = match slurm::statuses(&a.db) {
-        Ok(s) => s,
-        Err(e) => return failed(format!("store {e}")),
-    };
-    for (_, shard) in slurm::shards(&dir) {
-        match slurm::statuses(&shard) {
-            Ok(s) => slurm::combine(&mut states, s),
-            Err(e) => return failed(format!("shard {e}")),
-        }
-    }
+    // What a live task still holds, then what is finished (main store and every shard): in
+    // this order a task that ends in between is seen finished, not neither.
     let ids: Vec<String> = manifest
         .rounds
         .iter()
@@ -139,6 +142,16 @@ pub fn run(a: Args) -> i32 {
         }
         Err(e) => return failed(e),
     };
+    let mut states = match slurm::statuses(&a.db) {
+        Ok(s) => s,
+        Err(e) => return failed(format!("store {e}")),
+    };
+    for (_, shard) in slurm::shards(&dir) {
+        match slurm::statuses(&shard) {
+            Ok(s) => slurm::combine(&mut states, s),
+            Err(e) => return failed(format!("shard {e}")),
+        }
+    }
     let live: BTreeSet<usize> = queued
         .keys()
         .filter_map(|(job, idx)| manifest.task_of(job, *idx))
@@ -248,6 +261,7 @@ pub fn run(a: Args) -> i32 {
         arrays.len(),
         script_path.display()
     );
+    let mut previous: Option<String> = None;
     for (offset, count) in arrays {
         if a.dry_run {
             let throttle = a.throttle.map(|k| format!("%{k}")).unwrap_or_default();
@@ -258,23 +272,36 @@ pub fn run(a: Args) -> i32 {
             );
             continue;
         }
-        match slurm::sbatch(&script_path, offset, count, a.throttle) {
+        // Held until recorded in the manifest; each array after the previous one, so the
+        // throttle holds for the round.
+        match slurm::sbatch(&script_path, offset, count, a.throttle, previous.as_deref()) {
             Ok(id) => {
-                println!("{id}");
-                eprintln!("  array job {id}: tasks {offset}–{}", offset + count - 1);
+                eprintln!(
+                    "  array job {id}: tasks {offset}–{}{}",
+                    offset + count - 1,
+                    previous
+                        .as_ref()
+                        .map(|p| format!(", after {p}"))
+                        .unwrap_or_default()
+                );
                 manifest
                     .rounds
                     .last_mut()
                     .expect("round just pushed")
                     .submissions
                     .push(Submission {
-                        array_job_id: id,
+                        array_job_id: id.clone(),
                         offset,
                         count,
                     });
                 if let Err(e) = manifest.save(&dir) {
                     return failed(e);
                 }
+                if let Err(e) = slurm::release(&id) {
+                    return failed(format!("array job {id} is recorded but held: {e}"));
+                }
+                println!("{id}");
+                previous = Some(id);
             }
             Err(e) => return failed(e),
         }

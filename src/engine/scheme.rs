@@ -454,20 +454,18 @@ impl Scheme {
         let mut pairs = 0u64;
         let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
         grid.for_each_candidate(i, &s.x, &s.y, |j| {
-            if j == i {
-                return;
-            }
-            let terms = &row[props.phase[j].index()];
-            if terms.is_empty() {
-                return;
-            }
+            // Distance first: about half the candidates lie outside the support.
             let dx = grid.dx(xi, s.x[j]);
             let dy = yi - s.y[j];
             let r2 = dx * dx + dy * dy;
             let hj = props.h[j];
             let h = 0.5 * (hi + hj);
             let rs = Kernel::SUPPORT * h;
-            if r2 >= rs * rs {
+            if r2 >= rs * rs || j == i {
+                return;
+            }
+            let terms = &row[props.phase[j].index()];
+            if terms.is_empty() {
                 return;
             }
             let inv_h = if hi == hj { inv_hi } else { 1.0 / h };

@@ -7,7 +7,7 @@
 //! - store has none, or `queued`, or a `running` row of a process that is gone → copied;
 //! - store `failed`/`unstable`, shard `done` → replaced by the result;
 //! - both `done` → duplicate when every result column is equal, else a conflict: the store
-//!   keeps its row and the merge reports the key;
+//!   keeps its row and the merge reports the key; both failed/unstable → duplicate or kept;
 //! - shard not finished (`queued`, `running`) → not merged (the task is still on it or was
 //!   killed: `jetcut status` shows it, `jetcut submit` resubmits it).
 
@@ -16,7 +16,8 @@ use rusqlite::{params, OptionalExtension, TransactionBehavior};
 use std::path::Path;
 
 /// Columns that make a result; two `done` rows of one key must agree on all of them.
-const RESULT_COLUMNS: [&str; 15] = [
+const RESULT_COLUMNS: [&str; 16] = [
+    "status",
     "config_json",
     "cut_depth_mm",
     "cut_width_mm",
@@ -50,8 +51,13 @@ pub struct MergeReport {
 }
 
 enum Action {
-    Copy { replace: bool },
-    Compare,
+    Copy {
+        replace: bool,
+    },
+    /// Both have a result; unequal results are a conflict when both are `done`.
+    Compare {
+        conflict_if_unequal: bool,
+    },
     Keep,
 }
 
@@ -87,14 +93,19 @@ impl Store {
         self.conn
             .execute("ATTACH DATABASE ?1 AS shard", [&uri])
             .map_err(sql_err(shard))?;
-        let result = self.merge_attached();
+        let result = self.merge_attached(shard);
         let _ = self.conn.execute("DETACH DATABASE shard", []);
         let _ = self.conn.pragma_update(None, "foreign_keys", "ON");
         result
     }
 
-    fn merge_attached(&mut self) -> Result<MergeReport, StoreError> {
-        let sql = sql_err(&self.path);
+    fn merge_attached(&mut self, shard: &Path) -> Result<MergeReport, StoreError> {
+        // Errors name both files: a failing statement may be the shard's.
+        let sql = sql_err(Path::new(&format!(
+            "{} (merging {})",
+            self.path.display(),
+            shard.display()
+        )));
         let here = hostname();
         let tx = self
             .conn
@@ -144,21 +155,30 @@ impl Store {
                             Action::Copy { replace: true }
                         }
                     }
-                    "done" if status == "done" => Action::Compare,
+                    "done" if status == "done" => Action::Compare {
+                        conflict_if_unequal: true,
+                    },
                     "done" => Action::Keep,
                     // failed/unstable in the store
                     _ if status == "done" => Action::Copy { replace: true },
-                    _ => Action::Compare,
+                    // Both failed or unstable: no result either way; the store's record stays.
+                    _ => Action::Compare {
+                        conflict_if_unequal: false,
+                    },
                 },
             };
             match action {
                 Action::Keep => report.kept += 1,
-                Action::Compare => {
+                Action::Compare {
+                    conflict_if_unequal,
+                } => {
                     let equal: bool = tx.query_row(&same, [&key], |r| r.get(0)).map_err(&sql)?;
                     if equal {
                         report.duplicates += 1;
-                    } else {
+                    } else if conflict_if_unequal {
                         report.conflicts.push(key);
+                    } else {
+                        report.kept += 1;
                     }
                 }
                 Action::Copy { replace } => {

@@ -243,11 +243,27 @@ pub struct Store {
     path: PathBuf,
 }
 
+/// SQLite journal mode of a store opened for writing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Journal {
+    /// Write-ahead log: readers never wait for the writer (the default; one machine).
+    Wal,
+    /// Rollback journal: for a store with one writer on a network filesystem (a SLURM task's
+    /// shard read from the login node), where WAL's shared-memory index is not shared
+    /// between hosts.
+    Delete,
+}
+
 const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')";
 
 impl Store {
     /// Open (creating if needed) and migrate the store for writing.
     pub fn open(path: &Path) -> Result<Store, StoreError> {
+        Store::open_with(path, Journal::Wal)
+    }
+
+    /// Open for writing with the given journal mode.
+    pub fn open_with(path: &Path, journal: Journal) -> Result<Store, StoreError> {
         let p = path.display().to_string();
         if let Some(dir) = path.parent() {
             if !dir.as_os_str().is_empty() && !dir.exists() {
@@ -267,8 +283,15 @@ impl Store {
         };
         conn.busy_timeout(std::time::Duration::from_secs(30))
             .map_err(&sql)?;
-        conn.pragma_update(None, "journal_mode", "WAL")
-            .map_err(&sql)?;
+        conn.pragma_update(
+            None,
+            "journal_mode",
+            match journal {
+                Journal::Wal => "WAL",
+                Journal::Delete => "DELETE",
+            },
+        )
+        .map_err(&sql)?;
         conn.pragma_update(None, "foreign_keys", "ON")
             .map_err(&sql)?;
         check_version(&conn, &p)?;

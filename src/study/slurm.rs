@@ -180,16 +180,25 @@ pub struct ScriptSettings {
     pub time: Option<String>,
 }
 
+/// `s` as one single-quoted shell word.
+fn shq(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
 /// The sbatch script of a round. The array range and throttle are given on the `sbatch`
 /// command line (a round may need several arrays); the task index is the array index plus
-/// `JETCUT_TASK_OFFSET`.
+/// `JETCUT_TASK_OFFSET`. Paths are quoted for the shell, and `%` is doubled in `--output`
+/// (SLURM's filename patterns).
 pub fn script(s: &ScriptSettings) -> String {
-    let dir = s.results.display();
-    let round = round_dir(&s.results, s.round);
+    let dir = s.results.display().to_string();
+    let round = round_dir(&s.results, s.round).display().to_string();
     let mut out = String::new();
     out.push_str("#!/bin/bash\n");
     out.push_str(&format!("#SBATCH --job-name=jetcut-{}\n", s.study));
-    out.push_str(&format!("#SBATCH --output={dir}/logs/%A_%a.out\n"));
+    out.push_str(&format!(
+        "#SBATCH --output=\"{}/logs/%A_%a.out\"\n",
+        dir.replace('%', "%%")
+    ));
     out.push_str(&format!("#SBATCH --cpus-per-task={}\n", s.cpus_per_task));
     if let Some(p) = &s.partition {
         out.push_str(&format!("#SBATCH --partition={p}\n"));
@@ -201,18 +210,21 @@ pub fn script(s: &ScriptSettings) -> String {
     out.push_str("# own SQLite shard; `jetcut merge` brings the shards into the main store.\n");
     out.push_str("set -eu\n");
     out.push_str("export JETCUT_TASK=$(( ${JETCUT_TASK_OFFSET:-0} + SLURM_ARRAY_TASK_ID ))\n");
+    out.push_str(&format!("results={}\n", shq(&dir)));
     out.push_str(&format!(
-        "exec {} run {}/study.json \\\n  --keys {dir}/tasks/$JETCUT_TASK.keys \\\n  --db {dir}/shards/task-$JETCUT_TASK.sqlite \\\n  --sole-writer --no-report --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
-        s.jetcut.display(),
-        round.display(),
+        "exec {} run {} \\\n  --keys \"$results/tasks/$JETCUT_TASK.keys\" \\\n  --db \"$results/shards/task-$JETCUT_TASK.sqlite\" \\\n  --sole-writer --no-report --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+        shq(&s.jetcut.display().to_string()),
+        shq(&format!("{round}/study.json")),
     ));
     out
 }
 
 /// Run a SLURM command, returning its stdout; errors name the command.
 fn slurm(cmd: &str, args: &[String]) -> Result<String, String> {
+    // A user's SQUEUE_STATES would make finished tasks look queued.
     let o = Command::new(cmd)
         .args(args)
+        .env_remove("SQUEUE_STATES")
         .output()
         .map_err(|e| format!("cannot run `{cmd}` ({e}): is SLURM installed here?"))?;
     if !o.status.success() {
@@ -239,33 +251,39 @@ pub fn parse_max_array_size(config: &str) -> Option<usize> {
     })
 }
 
-/// `sbatch --parsable --array=0-(count−1)[%throttle]` of `script` for tasks
-/// `offset..offset + count`; returns the array job id.
+/// `sbatch --parsable --hold --array=0-(count−1)[%throttle]` of `script` for tasks
+/// `offset..offset + count`, after array job `after` has ended (so a throttle holds across
+/// the arrays of a round); returns the array job id. The array is held until [`release`]:
+/// the caller records it first, so no task runs untracked.
 pub fn sbatch(
     script: &Path,
     offset: usize,
     count: usize,
     throttle: Option<usize>,
+    after: Option<&str>,
 ) -> Result<String, String> {
     let mut array = format!("--array=0-{}", count.saturating_sub(1));
     if let Some(k) = throttle {
         array.push_str(&format!("%{k}"));
     }
-    let out = slurm(
-        "sbatch",
-        &[
-            "--parsable".into(),
-            array,
-            format!("--export=ALL,JETCUT_TASK_OFFSET={offset}"),
-            script.display().to_string(),
-        ],
-    )?;
+    let mut args = vec!["--parsable".to_string(), "--hold".into(), array];
+    if let Some(id) = after {
+        args.push(format!("--dependency=afterany:{id}"));
+    }
+    args.push(format!("--export=ALL,JETCUT_TASK_OFFSET={offset}"));
+    args.push(script.display().to_string());
+    let out = slurm("sbatch", &args)?;
     // `--parsable` prints `jobid[;cluster]`.
     let id = out.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
         return Err(format!("sbatch printed no job id: {out:?}"));
     }
     Ok(id)
+}
+
+/// Release a held array job.
+pub fn release(array_job_id: &str) -> Result<(), String> {
+    slurm("scontrol", &["release".into(), array_job_id.into()]).map(|_| ())
 }
 
 /// SLURM state of array elements still queued or running: (array job id, index) → state.
@@ -319,9 +337,10 @@ pub fn parse_queue(out: &str) -> BTreeMap<(String, usize), String> {
     m
 }
 
-/// Status of every key in a store (read-only); a missing store has none.
+/// Status of every key in a store (read-only); a missing store has none, and so has a shard
+/// its task created but had not yet given a schema (killed at its very start, or starting now).
 pub fn statuses(db: &Path) -> Result<BTreeMap<String, String>, crate::store::StoreError> {
-    if !db.exists() {
+    if !db.exists() || shard_is_empty(db) {
         return Ok(BTreeMap::new());
     }
     let c = crate::store::Store::open_read_only(db)?;
@@ -334,6 +353,16 @@ pub fn statuses(db: &Path) -> Result<BTreeMap<String, String>, crate::store::Sto
         .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
         .map_err(err)?;
     rows.collect::<Result<_, _>>().map_err(err)
+}
+
+/// Whether a store file exists but holds no schema yet (empty, or `user_version` 0).
+pub fn shard_is_empty(db: &Path) -> bool {
+    if std::fs::metadata(db).is_ok_and(|m| m.len() == 0) {
+        return true;
+    }
+    rusqlite::Connection::open_with_flags(db, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+        .and_then(|c| c.pragma_query_value(None, "user_version", |r| r.get::<_, i64>(0)))
+        .is_ok_and(|v| v == 0)
 }
 
 /// How far a status got: done > failed/unstable > running > queued.
@@ -459,14 +488,32 @@ mod tests {
             "#SBATCH --partition=short",
             "#SBATCH --time=01:00:00",
             "#SBATCH --cpus-per-task=4",
-            "#SBATCH --output=/shared/slurm/sweep/logs/%A_%a.out",
+            "#SBATCH --output=\"/shared/slurm/sweep/logs/%A_%a.out\"",
             "JETCUT_TASK=$(( ${JETCUT_TASK_OFFSET:-0} + SLURM_ARRAY_TASK_ID ))",
-            "exec /opt/jetcut run /shared/slurm/sweep/rounds/1/study.json",
-            "--keys /shared/slurm/sweep/tasks/$JETCUT_TASK.keys",
-            "--db /shared/slurm/sweep/shards/task-$JETCUT_TASK.sqlite",
+            "results='/shared/slurm/sweep'",
+            "exec '/opt/jetcut' run '/shared/slurm/sweep/rounds/1/study.json'",
+            "--keys \"$results/tasks/$JETCUT_TASK.keys\"",
+            "--db \"$results/shards/task-$JETCUT_TASK.sqlite\"",
             "--sole-writer --no-report",
         ] {
             assert!(s.contains(want), "missing {want:?} in\n{s}");
         }
+        // Awkward paths stay one word each, and % is not a SLURM pattern.
+        let s = script(&ScriptSettings {
+            study: "sweep".into(),
+            jetcut: "/opt/my tools/jetcut".into(),
+            results: "/shared/it's 100%".into(),
+            round: 0,
+            cpus_per_task: 1,
+            partition: None,
+            time: None,
+        });
+        assert!(
+            s.contains("#SBATCH --output=\"/shared/it's 100%%/logs/%A_%a.out\""),
+            "{s}"
+        );
+        assert!(s.contains("results='/shared/it'\\''s 100%'"), "{s}");
+        assert!(s.contains("exec '/opt/my tools/jetcut' run"), "{s}");
+        assert!(!s.contains("--partition") && !s.contains("--time"), "{s}");
     }
 }
