@@ -18,7 +18,7 @@ use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
 use super::terms::velocity_gradient::VelocityGradient;
-use super::terms::{Acc, Derived, Fields, Pair, Term};
+use super::terms::{Acc, Derived, Fields, Pair, Term, TermSet};
 use rayon::prelude::*;
 
 type Terms = Vec<Term>;
@@ -45,6 +45,8 @@ pub struct Scheme {
     pub kernel: Kernel,
     /// `table[phase_i][phase_j]`: the terms acting on i from j.
     table: [[Terms; Phase::COUNT]; Phase::COUNT],
+    /// The same, as straight-line term sets for the pair loop.
+    sets: [[TermSet; Phase::COUNT]; Phase::COUNT],
     artificial_stress: Option<ArtificialStress>,
     interface: bool,
     /// Damage model per material index (None: elastic or not a solid).
@@ -157,6 +159,9 @@ impl Scheme {
             .collect();
         Scheme {
             kernel: num.kernel,
+            sets: table
+                .clone()
+                .map(|row| row.map(|terms| TermSet::from_terms(&terms))),
             table,
             artificial_stress: art,
             interface,
@@ -449,7 +454,7 @@ impl Scheme {
     fn pair_loop(&self, f: &Fields, grid: &CellGrid, i: usize) -> (Acc, u64) {
         let (s, props, d) = (f.s, f.props, f.d);
         let kernel = self.kernel;
-        let row = &self.table[props.phase[i].index()];
+        let row = &self.sets[props.phase[i].index()];
         let mut acc = Acc::default();
         let mut pairs = 0u64;
         let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
@@ -485,9 +490,7 @@ impl Scheme {
                 vy: s.vy[i] - s.vy[j],
             };
             pairs += 1;
-            for t in terms {
-                t.eval(f, &pair, &mut acc);
-            }
+            terms.eval(f, &pair, &mut acc);
         });
         (acc, pairs)
     }

@@ -114,8 +114,8 @@ pub trait PairTerm: Send + Sync {
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc);
 }
 
-/// The pair terms, for static dispatch: the scheme's tables hold these, so each term's `eval`
-/// is inlined into the pair loop instead of called through a vtable.
+/// The pair terms the scheme assembles per phase combination (names for the run record; the
+/// pair loop evaluates them through [`TermSet`], statically dispatched and inlined).
 #[derive(Debug, Clone)]
 pub enum Term {
     Continuity(continuity::Continuity),
@@ -143,17 +143,85 @@ impl Term {
     pub fn name(&self) -> &'static str {
         self.term().name()
     }
+}
+
+/// The terms of one (phase of i, phase of j) combination as fields in one fixed order
+/// (continuity, stress divergence, interface stress, viscosity, velocity gradient, artificial
+/// stress, density diffusion: every list the scheme assembles is in this order), evaluated as
+/// straight-line code so the accumulator stays in registers across the terms.
+#[derive(Debug, Clone, Default)]
+pub struct TermSet {
+    continuity: Option<continuity::Continuity>,
+    stress: Option<momentum::StressDivergence>,
+    interface: Option<antoci2007_interface_stress::InterfaceStress>,
+    viscosity: Option<monaghan1992_viscosity::MonaghanViscosity>,
+    velocity_gradient: Option<velocity_gradient::VelocityGradient>,
+    artificial_stress: Option<gray2001_artificial_stress::ArtificialStress>,
+    density_diffusion: Option<molteni2009_density_diffusion::DensityDiffusion>,
+    empty: bool,
+}
+
+impl TermSet {
+    /// From an assembled list; panics if the list is not in the fixed order (a scheme bug).
+    pub fn from_terms(terms: &[Term]) -> TermSet {
+        let rank = |t: &Term| match t {
+            Term::Continuity(_) => 0,
+            Term::StressDivergence(_) => 1,
+            Term::InterfaceStress(_) => 2,
+            Term::Viscosity(_) => 3,
+            Term::VelocityGradient(_) => 4,
+            Term::ArtificialStress(_) => 5,
+            Term::DensityDiffusion(_) => 6,
+        };
+        assert!(
+            terms.windows(2).all(|w| rank(&w[0]) < rank(&w[1])),
+            "pair terms out of the fixed evaluation order"
+        );
+        let mut set = TermSet {
+            empty: terms.is_empty(),
+            ..Default::default()
+        };
+        for t in terms {
+            match t.clone() {
+                Term::Continuity(t) => set.continuity = Some(t),
+                Term::StressDivergence(t) => set.stress = Some(t),
+                Term::InterfaceStress(t) => set.interface = Some(t),
+                Term::Viscosity(t) => set.viscosity = Some(t),
+                Term::VelocityGradient(t) => set.velocity_gradient = Some(t),
+                Term::ArtificialStress(t) => set.artificial_stress = Some(t),
+                Term::DensityDiffusion(t) => set.density_diffusion = Some(t),
+            }
+        }
+        set
+    }
+
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.empty
+    }
 
     #[inline(always)]
     pub fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        match self {
-            Term::Continuity(t) => t.eval(f, p, acc),
-            Term::StressDivergence(t) => t.eval(f, p, acc),
-            Term::Viscosity(t) => t.eval(f, p, acc),
-            Term::VelocityGradient(t) => t.eval(f, p, acc),
-            Term::ArtificialStress(t) => t.eval(f, p, acc),
-            Term::InterfaceStress(t) => t.eval(f, p, acc),
-            Term::DensityDiffusion(t) => t.eval(f, p, acc),
+        if let Some(t) = &self.continuity {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.stress {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.interface {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.viscosity {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.velocity_gradient {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.artificial_stress {
+            t.eval(f, p, acc);
+        }
+        if let Some(t) = &self.density_diffusion {
+            t.eval(f, p, acc);
         }
     }
 }
