@@ -4,14 +4,14 @@ use super::job::Job;
 use super::scene::{BodiesScene, SceneSpec};
 use super::EngineError;
 
-/// Pair evaluations per second of one core (`jetcut bench`: 2.2e7 on the paper case, 2.7e7
-/// on the rings, 3.0e7 on the granite blocks; README).
-pub const PAIRS_PER_CORE_S: f64 = 2.5e7;
+/// Pair evaluations per second of one core (`jetcut bench`: 2.5e7 on the paper case, 3.3e7
+/// on the rings, 3.7e7 on the granite blocks; README).
+pub const PAIRS_PER_CORE_S: f64 = 3.0e7;
 
 /// Memory per particle while a job runs [bytes]: two copies of the state (current and
 /// predicted; 10 f64 each), constant properties (5 f64 + 3 small), derived values (16 f64),
 /// one rate set (9 f64), the cell list and the diagnostics' per-particle sets. Measured peak:
-/// 479 B per particle on 10⁶ particles (`jetcut bench`); rounded up.
+/// 466 B per particle on 10⁶ particles (`jetcut bench`); rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 600.0;
 
 /// What a job will cost, roughly.
