@@ -1,5 +1,7 @@
 //! The real binary: `jetcut plan`, `run` and `query` on small studies in temporary stores.
 
+mod common;
+
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -28,18 +30,11 @@ fn write(dir: &Path, name: &str, v: &str) -> PathBuf {
 
 /// A small study: 2 velocities × 2 EOS on a coarse block for 0.3 µs (≈0.1 s a job).
 fn small(name: &str) -> Value {
-    json!({
-        "name": name,
-        "description": "integration test study",
-        "base": {
-            "scene": { "jet_on_block": {
-                "standoff_mm": 0.2, "rock_dx_mm": 0.5, "water_dx_mm": 1.0,
-                "block_width_mm": 12, "block_depth_mm": 3, "jet_length_mm": 6
-            } },
-            "end_time_us": 0.3
-        },
-        "axes": { "velocity_m_s": [300, 885], "eos": ["linear", "tait"] }
-    })
+    common::coarse_study(
+        name,
+        0.3,
+        json!({ "velocity_m_s": [300, 885], "eos": ["linear", "tait"] }),
+    )
 }
 
 fn query_json(db: &Path, extra: &[&str]) -> Vec<Value> {
@@ -495,22 +490,16 @@ fn query_refuses_unknown_columns_and_missing_stores() {
 
 /// A study with a sweep, two EOS and three spacings, small enough for a test (≈1 s).
 fn report_study() -> Value {
-    json!({
-        "name": "rsmall",
-        "description": "report test study",
-        "base": {
-            "scene": { "jet_on_block": {
-                "standoff_mm": 0.2, "rock_dx_mm": 0.5, "water_dx_mm": 1.0,
-                "block_width_mm": 12, "block_depth_mm": 3, "jet_length_mm": 6
-            } },
-            "end_time_us": 0.3
-        },
-        "axes": { "velocity_m_s": [10, 200, 400, 600, 885], "eos": ["linear", "tait"] },
-        "extra_jobs": [
-            { "velocity_m_s": 885, "resolution": { "rock_dx_mm": 0.35, "water_dx_mm": 0.7 } },
-            { "velocity_m_s": 885, "resolution": { "rock_dx_mm": 0.25, "water_dx_mm": 0.5 } }
-        ]
-    })
+    let mut st = common::coarse_study(
+        "rsmall",
+        0.3,
+        json!({ "velocity_m_s": [10, 200, 400, 600, 885], "eos": ["linear", "tait"] }),
+    );
+    st["extra_jobs"] = json!([
+        { "velocity_m_s": 885, "resolution": { "rock_dx_mm": 0.35, "water_dx_mm": 0.7 } },
+        { "velocity_m_s": 885, "resolution": { "rock_dx_mm": 0.25, "water_dx_mm": 0.5 } }
+    ]);
+    st
 }
 
 fn csv_rows(p: &Path) -> Vec<BTreeMap<String, String>> {

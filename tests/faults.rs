@@ -1,5 +1,7 @@
 //! Faults: `kill -9` at random moments with resume, and two runs on one store at once.
 
+mod common;
+
 use serde_json::{json, Value};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -12,18 +14,11 @@ fn bin() -> Command {
 
 /// 12 small jobs of ≈0.1–0.3 s each.
 fn study() -> Value {
-    json!({
-        "name": "faults",
-        "description": "fault tests",
-        "base": {
-            "scene": { "jet_on_block": {
-                "standoff_mm": 0.2, "rock_dx_mm": 0.5, "water_dx_mm": 1.0,
-                "block_width_mm": 12, "block_depth_mm": 3, "jet_length_mm": 6
-            } },
-            "end_time_us": 4.0
-        },
-        "axes": { "velocity_m_s": [100, 200, 300, 400, 500, 600], "eos": ["linear", "tait"] }
-    })
+    common::coarse_study(
+        "faults",
+        4.0,
+        json!({ "velocity_m_s": [100, 200, 300, 400, 500, 600], "eos": ["linear", "tait"] }),
+    )
 }
 
 /// `jetcut run` of the study into `db` on one thread, without the report.

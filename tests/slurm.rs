@@ -3,6 +3,8 @@
 //! `jetcut status` and resubmitted alone, `jetcut merge` equal to a local run bit for bit and
 //! idempotent. The merge rules are also tested without SLURM.
 
+mod common;
+
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -33,18 +35,11 @@ fn s(p: &Path) -> &str {
 
 /// 6 jobs of ≈0.5–1 s each on a coarse block.
 fn study() -> Value {
-    json!({
-        "name": "cluster",
-        "description": "SLURM test study",
-        "base": {
-            "scene": { "jet_on_block": {
-                "standoff_mm": 0.2, "rock_dx_mm": 0.5, "water_dx_mm": 1.0,
-                "block_width_mm": 12, "block_depth_mm": 3, "jet_length_mm": 6
-            } },
-            "end_time_us": 25.0
-        },
-        "axes": { "velocity_m_s": [200, 400, 600], "eos": ["linear", "tait"] }
-    })
+    common::coarse_study(
+        "cluster",
+        25.0,
+        json!({ "velocity_m_s": [200, 400, 600], "eos": ["linear", "tait"] }),
+    )
 }
 
 /// Everything that makes the stored results (no wall-clock times, hosts or dates), per key.
