@@ -216,6 +216,15 @@ impl CellGrid {
         (cx, floor_i64((y - l.y0) / l.cell_y))
     }
 
+    /// Number of particles the grid was built for.
+    pub fn len(&self) -> usize {
+        self.level_of.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.level_of.is_empty()
+    }
+
     /// Minimum-image separation `x_i − x_j` in x.
     #[inline]
     pub fn dx(&self, xi: f64, xj: f64) -> f64 {

@@ -18,7 +18,7 @@ use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
 use super::terms::velocity_gradient::VelocityGradient;
-use super::terms::{Acc, Derived, Fields, Pair, Term, TermSet};
+use super::terms::{at, Acc, Derived, Fields, Pair, Term, TermSet};
 use rayon::prelude::*;
 
 type Terms = Vec<Term>;
@@ -332,12 +332,10 @@ impl Scheme {
         self.interface_ghosts(parts, s, grid, d);
         let props = &parts.props;
         let n = s.len();
-        let fields = Fields {
-            s,
-            props,
-            d,
-            kernel: self.kernel,
-        };
+        let fields = Fields::checked(s, props, d, self.kernel);
+        // The pair loop's neighbour indices come from this grid: it must cover these n
+        // particles (what makes the unchecked reads of `terms::at` sound).
+        assert_eq!(grid.len(), n, "cell grid built for another particle count");
         // A particle at rest state (zero stress and pressure, reference density) whose every
         // neighbour candidate is also at rest state with exactly its velocity has exactly zero
         // pair rates: every term is a product with a zero velocity difference, stress or
@@ -460,16 +458,16 @@ impl Scheme {
         let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
         grid.for_each_candidate(i, &s.x, &s.y, |j| {
             // Distance first: about half the candidates lie outside the support.
-            let dx = grid.dx(xi, s.x[j]);
-            let dy = yi - s.y[j];
+            let dx = grid.dx(xi, at(&s.x, j));
+            let dy = yi - at(&s.y, j);
             let r2 = dx * dx + dy * dy;
-            let hj = props.h[j];
+            let hj = at(&props.h, j);
             let h = 0.5 * (hi + hj);
             let rs = Kernel::SUPPORT * h;
             if r2 >= rs * rs || j == i {
                 return;
             }
-            let terms = &row[props.phase[j].index()];
+            let terms = &row[at(&props.phase, j).index()];
             if terms.is_empty() {
                 return;
             }
@@ -486,8 +484,8 @@ impl Scheme {
                 inv_h,
                 gx: g * dx,
                 gy: g * dy,
-                vx: s.vx[i] - s.vx[j],
-                vy: s.vy[i] - s.vy[j],
+                vx: s.vx[i] - at(&s.vx, j),
+                vy: s.vy[i] - at(&s.vy, j),
             };
             pairs += 1;
             terms.eval(f, &pair, &mut acc);

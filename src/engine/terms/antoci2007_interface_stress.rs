@@ -16,7 +16,7 @@
 //! (`m_a m_b` times the same bracket), which the paper leaves unstated: this keeps
 //! Newton's third law and exact momentum conservation.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 use crate::engine::particles::Phase;
 
 #[derive(Debug, Clone)]
@@ -31,15 +31,15 @@ impl PairTerm for InterfaceStress {
         let (i, j) = (p.i, p.j);
         let d = f.d;
         // (solid, fluid) whichever way round the pair is.
-        let (a, b) = if f.props.phase[i] == Phase::Solid {
+        let (a, b) = if at(&f.props.phase, i) == Phase::Solid {
             (i, j)
         } else {
             (j, i)
         };
-        let k = f.props.mass[j] / (f.s.rho[i] * f.s.rho[j]);
-        let txx = d.sxx[a] + d.gxx[b];
-        let tyy = d.syy[a] + d.gyy[b];
-        let txy = d.sxy[a] + d.gxy[b];
+        let k = at(&f.props.mass, j) / (at(&f.s.rho, i) * at(&f.s.rho, j));
+        let txx = at(&d.sxx, a) + at(&d.gxx, b);
+        let tyy = at(&d.syy, a) + at(&d.gyy, b);
+        let txy = at(&d.sxy, a) + at(&d.gxy, b);
         acc.ax += k * (txx * p.gx + txy * p.gy);
         acc.ay += k * (txy * p.gx + tyy * p.gy);
     }

@@ -9,7 +9,7 @@
 //! of every pair equals the compression energy it stores (`De/Dt = (p/ρ²) Dρ/Dt`): total
 //! energy is conserved by the semi-discrete equations.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct Continuity;
@@ -20,12 +20,12 @@ impl PairTerm for Continuity {
     }
     #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let mj = f.props.mass[p.j];
+        let mj = at(&f.props.mass, p.j);
         let vdw = p.vx * p.gx + p.vy * p.gy;
-        if f.props.material[p.i] == f.props.material[p.j] {
+        if at(&f.props.material, p.i) == at(&f.props.material, p.j) {
             acc.drho += mj * vdw;
         } else {
-            acc.drho += f.s.rho[p.i] * f.d.vol[p.j] * vdw;
+            acc.drho += at(&f.s.rho, p.i) * at(&f.d.vol, p.j) * vdw;
         }
     }
 }

@@ -7,7 +7,7 @@
 //! Solid–solid pairs only. Its work `−½ Σ_j m_j f_ij^n v_ij·(R_i + R_j)·∇_i W_ij` enters the
 //! particle's internal energy, as the viscous heating does.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct ArtificialStress {
@@ -42,15 +42,15 @@ impl PairTerm for ArtificialStress {
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let (i, j) = (p.i, p.j);
         let d = f.d;
-        let rxx = d.rxx[i] + d.rxx[j];
-        let ryy = d.ryy[i] + d.ryy[j];
-        let rxy = d.rxy[i] + d.rxy[j];
+        let rxx = at(&d.rxx, i) + at(&d.rxx, j);
+        let ryy = at(&d.ryy, i) + at(&d.ryy, j);
+        let rxy = at(&d.rxy, i) + at(&d.rxy, j);
         if rxx == 0.0 && ryy == 0.0 && rxy == 0.0 {
             return;
         }
-        let (si, sj) = (f.props.spacing[i], f.props.spacing[j]);
-        let inv_w_dp = if si == sj && f.props.h[i] == f.props.h[j] {
-            d.inv_w_dp[i]
+        let (si, sj) = (at(&f.props.spacing, i), at(&f.props.spacing, j));
+        let inv_w_dp = if si == sj && at(&f.props.h, i) == at(&f.props.h, j) {
+            at(&d.inv_w_dp, i)
         } else {
             1.0 / f.kernel.w_inv(0.5 * (si + sj), p.inv_h)
         };
@@ -61,7 +61,7 @@ impl PairTerm for ArtificialStress {
         } else {
             fij.powi(self.exponent)
         };
-        let mj = f.props.mass[j];
+        let mj = at(&f.props.mass, j);
         let fx = mj * fn_ * (rxx * p.gx + rxy * p.gy);
         let fy = mj * fn_ * (rxy * p.gx + ryy * p.gy);
         acc.ax += fx;

@@ -68,12 +68,71 @@ impl Derived {
     }
 }
 
+/// `v[k]` without a bounds check, for the pair terms' per-particle reads.
+///
+/// Sound because [`Fields::checked`] asserts, once per rate evaluation, that every
+/// per-particle array a term reads has the particle count's length, and the pair loop only
+/// passes indices of particles of that count (i from `0..n`, j from the cell list built over
+/// the same n particles, whose length it asserts too). The bounds checks cost 12 % of the
+/// pair loop (25 per pair; measured on the rings and the paper case).
+#[inline(always)]
+pub(crate) fn at<T: Copy>(v: &[T], k: usize) -> T {
+    debug_assert!(k < v.len());
+    // SAFETY: k < v.len(), see above.
+    unsafe { *v.get_unchecked(k) }
+}
+
 /// Read-only view of everything a pair term may need.
 pub struct Fields<'a> {
     pub s: &'a State,
     pub props: &'a Props,
     pub d: &'a Derived,
     pub kernel: Kernel,
+}
+
+impl<'a> Fields<'a> {
+    /// The view, after checking that every per-particle array the terms read with [`at`]
+    /// holds exactly `n` values (what makes `at` sound).
+    pub fn checked(s: &'a State, props: &'a Props, d: &'a Derived, kernel: Kernel) -> Self {
+        let n = props.len();
+        let lens = [
+            s.x.len(),
+            s.y.len(),
+            s.vx.len(),
+            s.vy.len(),
+            s.rho.len(),
+            props.mass.len(),
+            props.h.len(),
+            props.spacing.len(),
+            props.phase.len(),
+            props.material.len(),
+            d.p.len(),
+            d.c.len(),
+            d.sxx.len(),
+            d.syy.len(),
+            d.sxy.len(),
+            d.rxx.len(),
+            d.ryy.len(),
+            d.rxy.len(),
+            d.gxx.len(),
+            d.gyy.len(),
+            d.gxy.len(),
+            d.inv_rho2.len(),
+            d.vol.len(),
+            d.inv_h.len(),
+            d.inv_w_dp.len(),
+        ];
+        assert!(
+            lens.iter().all(|&l| l == n),
+            "per-particle arrays of unequal length: {lens:?} for {n} particles"
+        );
+        Fields {
+            s,
+            props,
+            d,
+            kernel,
+        }
+    }
 }
 
 /// Geometry of one interacting pair (i, j), computed once and shared by all terms.

@@ -7,7 +7,7 @@
 //! fluid material (antisymmetric in i, j with the volume weights), so mass is untouched.
 //! Without gravity the hydrostatic correction of Antuono et al. (2010) is not needed.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct DensityDiffusion {
@@ -23,13 +23,13 @@ impl PairTerm for DensityDiffusion {
     }
     #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let mi = f.props.material[p.i];
-        if mi != f.props.material[p.j] {
+        let mi = at(&f.props.material, p.i);
+        if mi != at(&f.props.material, p.j) {
             return;
         }
-        let (ri, rj) = (f.s.rho[p.i], f.s.rho[p.j]);
+        let (ri, rj) = (at(&f.s.rho, p.i), at(&f.s.rho, p.j));
         let xdw = -(p.dx * p.gx + p.dy * p.gy);
         let psi = 2.0 * (rj - ri) * xdw / (p.r * p.r + 0.01 * p.h * p.h);
-        acc.drho += self.delta * p.h * self.c0[mi as usize] * psi * f.d.vol[p.j];
+        acc.drho += self.delta * p.h * self.c0[mi as usize] * psi * at(&f.d.vol, p.j);
     }
 }

@@ -8,7 +8,7 @@
 //! every pair in `monolithic` coupling; with `interface_stress` the fluid–solid pairs use
 //! [`super::antoci2007_interface_stress`] instead.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct StressDivergence;
@@ -21,16 +21,16 @@ impl PairTerm for StressDivergence {
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
         let (i, j) = (p.i, p.j);
         let d = f.d;
-        let mj = f.props.mass[j];
-        let (ai, aj) = if f.props.material[i] == f.props.material[j] {
-            (d.inv_rho2[i], d.inv_rho2[j])
+        let mj = at(&f.props.mass, j);
+        let (ai, aj) = if at(&f.props.material, i) == at(&f.props.material, j) {
+            (at(&d.inv_rho2, i), at(&d.inv_rho2, j))
         } else {
-            let a = 1.0 / (f.s.rho[i] * f.s.rho[j]);
+            let a = 1.0 / (at(&f.s.rho, i) * at(&f.s.rho, j));
             (a, a)
         };
-        let txx = d.sxx[i] * ai + d.sxx[j] * aj;
-        let tyy = d.syy[i] * ai + d.syy[j] * aj;
-        let txy = d.sxy[i] * ai + d.sxy[j] * aj;
+        let txx = at(&d.sxx, i) * ai + at(&d.sxx, j) * aj;
+        let tyy = at(&d.syy, i) * ai + at(&d.syy, j) * aj;
+        let txy = at(&d.sxy, i) * ai + at(&d.sxy, j) * aj;
         acc.ax += mj * (txx * p.gx + txy * p.gy);
         acc.ay += mj * (txy * p.gx + tyy * p.gy);
     }

@@ -8,7 +8,7 @@
 //! (The paper writes `+Π δ` inside eq. 7; with Π ≥ 0 for approaching pairs the dissipative
 //! sign is the one used here.)
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct MonaghanViscosity {
@@ -32,10 +32,10 @@ impl PairTerm for MonaghanViscosity {
         // φ = h v·r/D with D = r² + η²h²; Π = (−α c̄ φ + β φ²)/ρ̄, in one division.
         let den = p.r * p.r + self.eta2 * p.h * p.h;
         let hv = p.h * vr;
-        let c = 0.5 * (f.d.c[i] + f.d.c[j]);
-        let rho = 0.5 * (f.s.rho[i] + f.s.rho[j]);
+        let c = 0.5 * (at(&f.d.c, i) + at(&f.d.c, j));
+        let rho = 0.5 * (at(&f.s.rho, i) + at(&f.s.rho, j));
         let pi = (-self.alpha * c * hv * den + self.beta * hv * hv) / (den * den * rho);
-        let mj = f.props.mass[j];
+        let mj = at(&f.props.mass, j);
         acc.ax -= mj * pi * p.gx;
         acc.ay -= mj * pi * p.gy;
         acc.heat += 0.5 * mj * pi * (p.vx * p.gx + p.vy * p.gy);

@@ -5,7 +5,7 @@
 //! Summed over solid and wall neighbours only: the water sliding over the rock is not part of
 //! the rock's continuum and must not shear it.
 
-use super::{Acc, Fields, Pair, PairTerm};
+use super::{at, Acc, Fields, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct VelocityGradient;
@@ -16,7 +16,7 @@ impl PairTerm for VelocityGradient {
     }
     #[inline(always)]
     fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let vj = f.d.vol[p.j];
+        let vj = at(&f.d.vol, p.j);
         acc.l[0] -= vj * p.vx * p.gx;
         acc.l[1] -= vj * p.vx * p.gy;
         acc.l[2] -= vj * p.vy * p.gx;
