@@ -13,6 +13,8 @@
 //! so the neighbour order (and every sum over it) is the same for any thread count. An optional
 //! periodic x-range wraps cells and distances (minimum image).
 
+use rayon::prelude::*;
+
 /// Periodic x-interval `[x0, x0 + length)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Periodic {
@@ -112,10 +114,11 @@ impl CellGrid {
         periodic: Option<Periodic>,
     ) -> Result<(), GridError> {
         let n = x.len();
-        for i in 0..n {
-            if !(x[i].is_finite() && y[i].is_finite()) {
-                return Err(GridError(format!("particle {i} has a non-finite position")));
-            }
+        if let Some(i) = (0..n)
+            .into_par_iter()
+            .find_first(|&i| !(x[i].is_finite() && y[i].is_finite()))
+        {
+            return Err(GridError(format!("particle {i} has a non-finite position")));
         }
         self.periodic = periodic;
         let hs = level_hs(h);
@@ -135,21 +138,31 @@ impl CellGrid {
                 })
                 .collect();
         }
-        self.level_of.clear();
-        self.level_of.extend(
-            h.iter()
-                .map(|&v| hs.iter().position(|&l| v <= l).unwrap_or(0) as u8),
-        );
+        self.level_of.resize(n, 0);
+        self.level_of
+            .par_iter_mut()
+            .zip(h.par_iter())
+            .for_each(|(l, &v)| *l = hs.iter().position(|&k| v <= k).unwrap_or(0) as u8);
         let nl = self.levels.len();
-        // Bounding box per level.
-        let mut bb = vec![[f64::MAX, f64::MIN, f64::MAX, f64::MIN]; nl];
-        for i in 0..n {
-            let b = &mut bb[self.level_of[i] as usize];
-            b[0] = b[0].min(x[i]);
-            b[1] = b[1].max(x[i]);
-            b[2] = b[2].min(y[i]);
-            b[3] = b[3].max(y[i]);
-        }
+        // Bounding box per level (min/max: the same whatever the split between threads).
+        let level_of = &self.level_of;
+        let empty = || vec![[f64::MAX, f64::MIN, f64::MAX, f64::MIN]; nl];
+        let bb = (0..n)
+            .into_par_iter()
+            .fold(empty, |mut bb, i| {
+                let b = &mut bb[level_of[i] as usize];
+                b[0] = b[0].min(x[i]);
+                b[1] = b[1].max(x[i]);
+                b[2] = b[2].min(y[i]);
+                b[3] = b[3].max(y[i]);
+                bb
+            })
+            .reduce(empty, |mut a, b| {
+                for (a, b) in a.iter_mut().zip(&b) {
+                    *a = [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])];
+                }
+                a
+            });
         let mut cells = 0usize;
         for (l, b) in self.levels.iter_mut().zip(&bb) {
             let cell = factor * l.h / SUB;
@@ -177,11 +190,18 @@ impl CellGrid {
             l.start.resize(nx * ny + 1, 0);
         }
         self.cell_of.resize(n, (0, 0));
+        let (levels, level_of) = (&self.levels, &self.level_of);
+        self.cell_of
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| {
+                let l = &levels[level_of[i] as usize];
+                let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
+                *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+            });
         for i in 0..n {
             let l = &mut self.levels[self.level_of[i] as usize];
-            let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
-            let (cx, cy) = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
-            self.cell_of[i] = (cx, cy);
+            let (cx, cy) = self.cell_of[i];
             l.start[cy as usize * l.nx + cx as usize + 1] += 1;
         }
         for l in &mut self.levels {
