@@ -159,7 +159,12 @@ impl CellGrid {
             })
             .reduce(empty, |mut a, b| {
                 for (a, b) in a.iter_mut().zip(&b) {
-                    *a = [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])];
+                    *a = [
+                        a[0].min(b[0]),
+                        a[1].max(b[1]),
+                        a[2].min(b[2]),
+                        a[3].max(b[3]),
+                    ];
                 }
                 a
             });
@@ -191,14 +196,11 @@ impl CellGrid {
         }
         self.cell_of.resize(n, (0, 0));
         let (levels, level_of) = (&self.levels, &self.level_of);
-        self.cell_of
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, c)| {
-                let l = &levels[level_of[i] as usize];
-                let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
-                *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
-            });
+        self.cell_of.par_iter_mut().enumerate().for_each(|(i, c)| {
+            let l = &levels[level_of[i] as usize];
+            let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
+            *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+        });
         for i in 0..n {
             let l = &mut self.levels[self.level_of[i] as usize];
             let (cx, cy) = self.cell_of[i];
