@@ -283,7 +283,10 @@ fn a_full_disk_and_a_read_only_store_fail_cleanly() {
     let expected = results(&reference);
     // The 12 jobs need ≈1.8 MB; 800 kB holds a few of them.
     let Some(fs) = Tmpfs::mount(&d.path().join("small_disk"), "800k") else {
-        eprintln!("SKIPPED: cannot mount a tmpfs here (needs root, as in CI)");
+        if std::env::var("JETCUT_CI").is_ok_and(|v| v == "1") {
+            panic!("CI (JETCUT_CI=1) must run this test, but a tmpfs cannot be mounted here");
+        }
+        eprintln!("SKIPPED: cannot mount a tmpfs here (needs root; .ci/run runs it)");
         return;
     };
     let db = fs.0.join("store.sqlite");

@@ -240,8 +240,8 @@ impl Cluster {
             _ => None,
         };
         if let Some(why) = why {
-            if std::env::var("JETCUT_REQUIRE_SLURM").is_ok_and(|v| v == "1") {
-                panic!("SLURM is required here (JETCUT_REQUIRE_SLURM=1), but {why}");
+            if std::env::var("JETCUT_CI").is_ok_and(|v| v == "1") {
+                panic!("SLURM is required here (JETCUT_CI=1), but {why}");
             }
             eprintln!("SKIPPED: {why}; .ci/run installs SLURM and runs this test as root");
             return None;
