@@ -66,6 +66,10 @@ fn floor_i64(v: f64) -> i64 {
     t - ((t as f64) > v) as i64
 }
 
+/// Particles per parallel piece of the grid build (smaller scenes build on one thread: the
+/// split would cost more than it saves).
+const PAR_MIN: usize = 16_384;
+
 /// Most cells scanned either side of a particle; levels further apart share one grid.
 const MAX_SPAN: i64 = 16;
 
@@ -116,6 +120,7 @@ impl CellGrid {
         let n = x.len();
         if let Some(i) = (0..n)
             .into_par_iter()
+            .with_min_len(PAR_MIN)
             .find_first(|&i| !(x[i].is_finite() && y[i].is_finite()))
         {
             return Err(GridError(format!("particle {i} has a non-finite position")));
@@ -142,6 +147,7 @@ impl CellGrid {
         self.level_of
             .par_iter_mut()
             .zip(h.par_iter())
+            .with_min_len(PAR_MIN)
             .for_each(|(l, &v)| *l = hs.iter().position(|&k| v <= k).unwrap_or(0) as u8);
         let nl = self.levels.len();
         // Bounding box per level (min/max: the same whatever the split between threads).
@@ -149,6 +155,7 @@ impl CellGrid {
         let empty = || vec![[f64::MAX, f64::MIN, f64::MAX, f64::MIN]; nl];
         let bb = (0..n)
             .into_par_iter()
+            .with_min_len(PAR_MIN)
             .fold(empty, |mut bb, i| {
                 let b = &mut bb[level_of[i] as usize];
                 b[0] = b[0].min(x[i]);
@@ -196,11 +203,15 @@ impl CellGrid {
         }
         self.cell_of.resize(n, (0, 0));
         let (levels, level_of) = (&self.levels, &self.level_of);
-        self.cell_of.par_iter_mut().enumerate().for_each(|(i, c)| {
-            let l = &levels[level_of[i] as usize];
-            let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
-            *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
-        });
+        self.cell_of
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(PAR_MIN)
+            .for_each(|(i, c)| {
+                let l = &levels[level_of[i] as usize];
+                let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
+                *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+            });
         for i in 0..n {
             let l = &mut self.levels[self.level_of[i] as usize];
             let (cx, cy) = self.cell_of[i];
