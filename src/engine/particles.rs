@@ -42,19 +42,6 @@ impl State {
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }
-    /// Copy every field from `o` without reallocating.
-    pub fn copy_from(&mut self, o: &State) {
-        self.x.copy_from_slice(&o.x);
-        self.y.copy_from_slice(&o.y);
-        self.vx.copy_from_slice(&o.vx);
-        self.vy.copy_from_slice(&o.vy);
-        self.rho.copy_from_slice(&o.rho);
-        self.e.copy_from_slice(&o.e);
-        self.sxx.copy_from_slice(&o.sxx);
-        self.sxy.copy_from_slice(&o.sxy);
-        self.syy.copy_from_slice(&o.syy);
-        self.szz.copy_from_slice(&o.szz);
-    }
 }
 
 /// Constant per-particle properties.
