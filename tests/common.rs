@@ -4,6 +4,64 @@
 use jetcut::engine::job::{Job, JobResult, Numerics, OutputSpec};
 use jetcut::engine::scene::SceneSpec;
 use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Output;
+
+/// A command's exit code and output, for assertion messages.
+pub fn text(o: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// Everything that makes a store's results, per key (no wall-clock times, hosts or dates):
+/// the status first, then the result columns, history, probe samples, final state and study
+/// membership. Two stores with equal maps hold the same results bit for bit.
+pub fn stored_results(db: &Path) -> BTreeMap<String, Vec<String>> {
+    let c = rusqlite::Connection::open_with_flags(db, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+        .unwrap();
+    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let q = |sql: &str, out: &mut BTreeMap<String, Vec<String>>| {
+        let mut st = c.prepare(sql).unwrap();
+        let n = st.column_count();
+        let rows = st
+            .query_map([], |r| {
+                let key: String = r.get(0)?;
+                let vals: Vec<String> = (1..n)
+                    .map(|k| format!("{:?}", r.get::<_, rusqlite::types::Value>(k).unwrap()))
+                    .collect();
+                Ok((key, vals.join(",")))
+            })
+            .unwrap();
+        for row in rows {
+            let (k, v) = row.unwrap();
+            out.entry(k).or_default().push(v);
+        }
+    };
+    q("SELECT key, status FROM runs ORDER BY key", &mut out);
+    q(
+        "SELECT key, config_json, cut_depth_mm, cut_width_mm, damaged_area_mm2,
+                failed_particles, peak_rock_pressure_pa, peak_rock_compressive_syy_pa,
+                peak_water_pressure_pa, peak_strain_rate_1_s, particles, steps, pair_evaluations,
+                mass_drift_rel, momentum_drift_rel, energy_growth_rel FROM runs ORDER BY key",
+        &mut out,
+    );
+    q("SELECT * FROM history ORDER BY key, t_us", &mut out);
+    q(
+        "SELECT * FROM probe_samples ORDER BY key, probe, t_us",
+        &mut out,
+    );
+    q("SELECT * FROM final_states ORDER BY key", &mut out);
+    q(
+        "SELECT key, study, label, params_json FROM study_runs ORDER BY key",
+        &mut out,
+    );
+    out
+}
 
 /// A study on the coarse test block (12 × 3 mm granite at 0.5 mm, 6 mm jet at 1 mm, 0.2 mm
 /// stand-off: ≈0.1 s a job at 0.3 µs) with the given end time and axes.

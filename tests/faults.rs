@@ -52,49 +52,6 @@ fn run_to_end(f: &Path, db: &Path, threads: &str) -> std::process::Output {
 }
 
 /// Everything a result consists of except wall-clock figures, per key.
-fn results(db: &Path) -> BTreeMap<String, Vec<String>> {
-    let c = rusqlite::Connection::open(db).unwrap();
-    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    let mut st = c
-        .prepare(
-            "SELECT key, status, cut_depth_mm, cut_width_mm, damaged_area_mm2, failed_particles,
-                    peak_rock_pressure_pa, peak_rock_compressive_syy_pa, peak_water_pressure_pa,
-                    peak_strain_rate_1_s, particles, steps, pair_evaluations, mass_drift_rel,
-                    momentum_drift_rel, energy_growth_rel FROM runs ORDER BY key",
-        )
-        .unwrap();
-    let rows = st
-        .query_map([], |r| {
-            let key: String = r.get(0)?;
-            let vals: Vec<String> = (1..16)
-                .map(|k| format!("{:?}", r.get::<_, rusqlite::types::Value>(k).unwrap()))
-                .collect();
-            Ok((key, vals))
-        })
-        .unwrap();
-    for row in rows {
-        let (k, v) = row.unwrap();
-        out.insert(k, v);
-    }
-    let mut h = c
-        .prepare("SELECT key, t_us, kinetic_j_m, total_energy_j_m, axis_water_pressure_pa, axis_rock_compressive_syy_pa, failed_particles FROM history ORDER BY key, t_us")
-        .unwrap();
-    let rows = h
-        .query_map([], |r| {
-            let key: String = r.get(0)?;
-            let vals: Vec<String> = (1..7)
-                .map(|k| format!("{:?}", r.get::<_, rusqlite::types::Value>(k).unwrap()))
-                .collect();
-            Ok((key, vals.join(",")))
-        })
-        .unwrap();
-    for row in rows {
-        let (k, v) = row.unwrap();
-        out.get_mut(&k).unwrap().push(v);
-    }
-    out
-}
-
 #[test]
 fn kill_minus_nine_at_random_moments_then_resume() {
     let d = tempfile::tempdir().unwrap();
@@ -104,7 +61,7 @@ fn kill_minus_nine_at_random_moments_then_resume() {
     let t0 = std::time::Instant::now();
     assert!(run_to_end(&f, &reference, "1").status.success());
     let full_ms = t0.elapsed().as_millis() as u64;
-    let expected = results(&reference);
+    let expected = common::stored_results(&reference);
     assert_eq!(expected.len(), 12);
 
     let db = d.path().join("killed.sqlite");
@@ -169,7 +126,7 @@ fn kill_minus_nine_at_random_moments_then_resume() {
         .query_row("SELECT count(*) FROM study_runs", [], |r| r.get(0))
         .unwrap();
     assert_eq!(links, 12, "each job once in the study");
-    let got = results(&db);
+    let got = common::stored_results(&db);
     assert_eq!(got.len(), 12);
     for (k, v) in &expected {
         assert_eq!(
@@ -219,7 +176,7 @@ fn two_runs_on_one_store_share_the_work() {
     let all: BTreeSet<String> = da.iter().chain(&db_).cloned().collect();
     assert_eq!(all.len(), 12, "every job done: {da:?} {db_:?}");
     assert_eq!(da.len() + db_.len(), 12, "no job ran twice: {da:?} {db_:?}");
-    let rows = results(&db);
+    let rows = common::stored_results(&db);
     assert!(rows.values().all(|v| v[0] == "Text(\"done\")"), "{rows:?}");
 }
 
@@ -280,7 +237,7 @@ fn a_full_disk_and_a_read_only_store_fail_cleanly() {
     std::fs::write(&f, study().to_string()).unwrap();
     let reference = d.path().join("reference.sqlite");
     assert!(run_to_end(&f, &reference, "1").status.success());
-    let expected = results(&reference);
+    let expected = common::stored_results(&reference);
     // The 12 jobs need ≈1.8 MB; 800 kB holds a few of them.
     let Some(fs) = Tmpfs::mount(&d.path().join("small_disk"), "800k") else {
         if std::env::var("JETCUT_CI").is_ok_and(|v| v == "1") {
@@ -298,7 +255,7 @@ fn a_full_disk_and_a_read_only_store_fail_cleanly() {
         "{err}"
     );
     assert_eq!(integrity(&db), "ok");
-    let partial = results(&db);
+    let partial = common::stored_results(&db);
     let done: Vec<_> = partial
         .iter()
         .filter(|(_, v)| v[0] == "Text(\"done\")")
@@ -318,7 +275,7 @@ fn a_full_disk_and_a_read_only_store_fail_cleanly() {
     let o = run_to_end(&f, &db, "1");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(integrity(&db), "ok");
-    assert_eq!(results(&db), expected);
+    assert_eq!(common::stored_results(&db), expected);
 
     // Read-only: writing fails with a clear error and changes no byte; reading still works.
     fs.remount("ro");

@@ -5,8 +5,9 @@
 
 mod common;
 
+use common::text;
+
 use serde_json::{json, Value};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -20,15 +21,6 @@ fn jetcut(args: &[&str], slurm_conf: Option<&Path>) -> Output {
     c.output().expect("binary runs")
 }
 
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -40,48 +32,6 @@ fn study() -> Value {
         25.0,
         json!({ "velocity_m_s": [200, 400, 600], "eos": ["linear", "tait"] }),
     )
-}
-
-/// Everything that makes the stored results (no wall-clock times, hosts or dates), per key.
-fn results(db: &Path) -> BTreeMap<String, Vec<String>> {
-    let c = rusqlite::Connection::open_with_flags(db, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
-        .unwrap();
-    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    let q = |sql: &str, out: &mut BTreeMap<String, Vec<String>>| {
-        let mut st = c.prepare(sql).unwrap();
-        let n = st.column_count();
-        let rows = st
-            .query_map([], |r| {
-                let key: String = r.get(0)?;
-                let vals: Vec<String> = (1..n)
-                    .map(|k| format!("{:?}", r.get::<_, rusqlite::types::Value>(k).unwrap()))
-                    .collect();
-                Ok((key, vals.join(",")))
-            })
-            .unwrap();
-        for row in rows {
-            let (k, v) = row.unwrap();
-            out.entry(k).or_default().push(v);
-        }
-    };
-    q(
-        "SELECT key, status, config_json, cut_depth_mm, cut_width_mm, damaged_area_mm2,
-                failed_particles, peak_rock_pressure_pa, peak_rock_compressive_syy_pa,
-                peak_water_pressure_pa, peak_strain_rate_1_s, particles, steps, pair_evaluations,
-                mass_drift_rel, momentum_drift_rel, energy_growth_rel FROM runs ORDER BY key",
-        &mut out,
-    );
-    q("SELECT * FROM history ORDER BY key, t_us", &mut out);
-    q(
-        "SELECT * FROM probe_samples ORDER BY key, probe, t_us",
-        &mut out,
-    );
-    q("SELECT * FROM final_states ORDER BY key", &mut out);
-    q(
-        "SELECT key, study, label, params_json FROM study_runs ORDER BY key",
-        &mut out,
-    );
-    out
 }
 
 /// Every row of every table, for "merging twice changes nothing".
@@ -116,7 +66,7 @@ fn dump(db: &Path) -> Vec<String> {
 }
 
 fn keys_of(db: &Path) -> Vec<String> {
-    results(db).into_keys().collect()
+    common::stored_results(db).into_keys().collect()
 }
 
 #[test]
@@ -160,7 +110,10 @@ fn merge_is_deduplicated_idempotent_and_reports_conflicts() {
         err.contains("6 new, 0 replaced, 1 duplicates, 0 conflicts"),
         "{err}"
     );
-    assert_eq!(results(&main), results(&reference));
+    assert_eq!(
+        common::stored_results(&main),
+        common::stored_results(&reference)
+    );
     // Twice: nothing changes.
     let before = dump(&main);
     let o = jetcut(&["merge", s(&a), s(&b), "--db", s(&main)], None);
@@ -429,7 +382,10 @@ fn a_study_runs_as_a_slurm_array_and_merges_equal_to_a_local_run() {
     // Merge: equal to the local run bit for bit, with the SLURM provenance kept.
     let o = jetcut(&["merge", s(&results_dir), "--db", s(&main)], None);
     assert!(o.status.success(), "{}", text(&o));
-    assert_eq!(results(&main), results(&reference));
+    assert_eq!(
+        common::stored_results(&main),
+        common::stored_results(&reference)
+    );
     let c = rusqlite::Connection::open(&main).unwrap();
     let with_ids: i64 = c
         .query_row(
