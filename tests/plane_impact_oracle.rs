@@ -2,11 +2,20 @@
 //! (Rankine–Hugoniot shock in the water, elastic impedance ρ_s c_p in the rock) on both
 //! sides of the interface, for every water EOS and both coupling modes.
 //!
-//! Measured quantity: at 4 µs after contact, the mean water pressure over the middle half of
-//! the shocked layer (from 20 % to 70 % of the way from the exact interface position to the
-//! exact shock front) and the mean rock −σyy over the middle half of the loaded rock (20 % to
-//! 70 % of c_p t below the interface). Tolerance 3 % at water/rock spacing 0.25/0.125 mm;
-//! the larger of the two errors must also be smaller than at 0.5/0.25 mm (monolithic).
+//! Measured quantity: at 4 µs after contact, the water pressure over the middle half of the
+//! shocked layer (from 20 % to 70 % of the way from the exact interface position to the exact
+//! shock front) and the rock −σyy over the middle half of the loaded rock (20 % to 70 % of
+//! c_p t below the interface), each relative to the exact contact pressure. Two errors per
+//! side: the band mean (the contact pressure the scheme transmits) and the RMS of the
+//! particle errors in the band, a norm that the ringing behind a shock in a linear acoustic
+//! medium cannot cancel in (at 0.5/0.25 mm the interface-stress water mean is −1.10 % from
+//! errors of ±4 %, RMS 2.7 %).
+//!
+//! Tolerance 3 % on both means at water/rock spacing 0.25/0.125 mm. Under refinement from
+//! 0.5/0.25 to 0.25/0.125 mm the larger RMS of the two sides must shrink, and so must the
+//! energy defect `|E_end/E_0 − 1|` (the work of the coupling across the fluid–solid velocity
+//! jump, which neither side stores: first order in the spacing). With monolithic coupling
+//! energy must never grow; with interface stress its growth must fall under refinement.
 
 mod common;
 
@@ -18,8 +27,28 @@ use jetcut::engine::scene::{PlaneImpact, SceneSpec};
 const V: f64 = 885.0;
 const T_US: f64 = 4.0;
 
-/// (water error, rock error), relative.
-fn errors(eos: EosKind, coupling: Coupling, water_dx_mm: f64, rock_dx_mm: f64) -> (f64, f64) {
+/// Errors of one run.
+#[derive(Debug, Clone, Copy)]
+struct Errors {
+    /// Band means, relative.
+    water: f64,
+    rock: f64,
+    /// Band RMS, relative.
+    water_rms: f64,
+    rock_rms: f64,
+    /// `|E_end/E_0 − 1|`.
+    energy_defect: f64,
+    /// Largest relative growth of the total energy over the run.
+    energy_growth: f64,
+}
+
+impl Errors {
+    fn rms(&self) -> f64 {
+        self.water_rms.max(self.rock_rms)
+    }
+}
+
+fn errors(eos: EosKind, coupling: Coupling, water_dx_mm: f64, rock_dx_mm: f64) -> Errors {
     let water = FluidSpec {
         eos,
         ..Default::default()
@@ -42,6 +71,7 @@ fn errors(eos: EosKind, coupling: Coupling, water_dx_mm: f64, rock_dx_mm: f64) -
     let y_int = -exact.interface_velocity_m_s * t * 1e3;
     let y_shock = (exact.shock_speed_m_s - V) * t * 1e3;
     let l_rock = exact.solid_wave_speed_m_s * t * 1e3;
+    let p = exact.pressure_pa;
     let (mut wp, mut rs) = (Vec::new(), Vec::new());
     for k in 0..f.x_mm.len() {
         let y = f.y_mm[k];
@@ -49,52 +79,85 @@ fn errors(eos: EosKind, coupling: Coupling, water_dx_mm: f64, rock_dx_mm: f64) -
             "water"
                 if y > y_int + 0.2 * (y_shock - y_int) && y < y_int + 0.7 * (y_shock - y_int) =>
             {
-                wp.push(f.pressure_pa[k])
+                wp.push(f.pressure_pa[k] / p - 1.0)
             }
-            "rock" if y < y_int - 0.2 * l_rock && y > y_int - 0.7 * l_rock => rs.push(-f.syy_pa[k]),
+            "rock" if y < y_int - 0.2 * l_rock && y > y_int - 0.7 * l_rock => {
+                rs.push(-f.syy_pa[k] / p - 1.0)
+            }
             _ => {}
         }
     }
-    let p = exact.pressure_pa;
-    let ew = common::mean(&wp, "water band") / p - 1.0;
-    let er = common::mean(&rs, "rock band") / p - 1.0;
+    let rms = |v: &[f64], what: &str| {
+        let sq: Vec<f64> = v.iter().map(|e| e * e).collect();
+        common::mean(&sq, what).sqrt()
+    };
     if coupling == Coupling::Monolithic {
-        // Every pair's pressure work is stored as compression energy: only round-off remains.
+        // Every pair's pressure work within one phase is stored as compression energy; what
+        // the fluid–solid pairs do across their velocity jump only ever leaves the budget.
         assert!(
             r.energy.max_growth_rel < 1e-9,
-            "energy grew by {:e}",
+            "{eos:?}/{coupling:?}: energy grew by {:e}",
             r.energy.max_growth_rel
         );
     }
+    let e = Errors {
+        water: common::mean(&wp, "water band"),
+        rock: common::mean(&rs, "rock band"),
+        water_rms: rms(&wp, "water band"),
+        rock_rms: rms(&rs, "rock band"),
+        energy_defect: (r.energy.final_total_j_m / r.energy.initial_total_j_m - 1.0).abs(),
+        energy_growth: r.energy.max_growth_rel,
+    };
     eprintln!(
-        "{eos:?} {coupling:?} {water_dx_mm}/{rock_dx_mm} mm: exact {:.4} GPa, water {:+.2} %, rock {:+.2} %",
+        "{eos:?} {coupling:?} {water_dx_mm}/{rock_dx_mm} mm: exact {:.4} GPa, water {:+.2} % \
+         (RMS {:.2} %), rock {:+.2} % (RMS {:.2} %), energy defect {:.2} %, growth {:.2e}",
         p / 1e9,
-        ew * 100.0,
-        er * 100.0
+        e.water * 100.0,
+        e.water_rms * 100.0,
+        e.rock * 100.0,
+        e.rock_rms * 100.0,
+        e.energy_defect * 100.0,
+        e.energy_growth
     );
-    (ew, er)
+    e
 }
 
 fn check(eos: EosKind, coupling: Coupling) {
-    let (cw, cr) = errors(eos, coupling, 0.5, 0.25);
-    let (fw, fr) = errors(eos, coupling, 0.25, 0.125);
+    let c = errors(eos, coupling, 0.5, 0.25);
+    let f = errors(eos, coupling, 0.25, 0.125);
     assert!(
-        fw.abs() < 0.03,
+        f.water.abs() < 0.03,
         "{eos:?}/{coupling:?}: water pressure off by {:.2} %",
-        fw * 100.0
+        f.water * 100.0
     );
     assert!(
-        fr.abs() < 0.03,
+        f.rock.abs() < 0.03,
         "{eos:?}/{coupling:?}: rock −σyy off by {:.2} %",
-        fr * 100.0
+        f.rock * 100.0
     );
-    if coupling == Coupling::Monolithic {
-        let (c, f) = (cw.abs().max(cr.abs()), fw.abs().max(fr.abs()));
+    assert!(
+        f.rms() < c.rms(),
+        "{eos:?}/{coupling:?}: RMS error did not shrink under refinement: {:.4} → {:.4}",
+        c.rms(),
+        f.rms()
+    );
+    if coupling == Coupling::InterfaceStress && c.energy_growth > 1e-9 {
+        // The ghost stress is not the stress of any material whose energy is stored, so the
+        // interface pairs can do net positive work; it must vanish with the spacing (first
+        // order: 0.87 % → 0.43 % with Tait water).
         assert!(
-            f < c,
-            "{eos:?}/{coupling:?}: error did not shrink under refinement: {c:.4} → {f:.4}"
+            f.energy_growth < 0.7 * c.energy_growth,
+            "{eos:?}/{coupling:?}: energy growth did not fall under refinement: {:.2e} → {:.2e}",
+            c.energy_growth,
+            f.energy_growth
         );
     }
+    assert!(
+        f.energy_defect < c.energy_defect,
+        "{eos:?}/{coupling:?}: energy defect did not shrink under refinement: {:.4} → {:.4}",
+        c.energy_defect,
+        f.energy_defect
+    );
 }
 
 #[test]
@@ -123,13 +186,13 @@ fn mie_gruneisen_interface_stress() {
 }
 
 /// A third, finer resolution for `interface_stress` (about 2 min; `cargo test --release --
-/// --ignored`): does its error converge? Both errors must stay within 3 %.
+/// --ignored`): the RMS error and the energy defect keep shrinking.
 #[test]
 #[ignore]
 fn linear_interface_stress_finest() {
-    let (w, r) = errors(EosKind::Linear, Coupling::InterfaceStress, 0.125, 0.0625);
-    assert!(
-        w.abs() < 0.03 && r.abs() < 0.03,
-        "water {w:+.4}, rock {r:+.4}"
-    );
+    let m = errors(EosKind::Linear, Coupling::InterfaceStress, 0.25, 0.125);
+    let f = errors(EosKind::Linear, Coupling::InterfaceStress, 0.125, 0.0625);
+    assert!(f.rms() < m.rms(), "{m:?} → {f:?}");
+    assert!(f.energy_defect < m.energy_defect, "{m:?} → {f:?}");
+    assert!(f.water.abs() < 0.03 && f.rock.abs() < 0.03, "{f:?}");
 }
