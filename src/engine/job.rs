@@ -47,9 +47,9 @@ pub struct Numerics {
     /// δ of the Molteni–Colagrossi density diffusion between fluid particles of one material;
     /// 0 leaves the term out. Default 0.
     pub density_diffusion_delta: f64,
-    /// Skip the pair loop of quiescent particles (at rest state with every neighbour at rest
-    /// state and the same velocity): exactly zero rates, so results are bit-identical; only
-    /// the work changes. Default true.
+    /// Skip quiescent pairs: two particles both at rest state (zero stress and pressure,
+    /// reference density) with exactly the same velocity give each other exactly zero rates,
+    /// so results are bit-identical; only the work changes. Default true.
     pub skip_quiescent: bool,
     /// Steps between the periodic stability guards (domain, walls, interpenetration,
     /// clumping, energy growth; see `engine::guards`). Default 10.

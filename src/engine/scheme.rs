@@ -43,9 +43,7 @@ pub struct Rates {
 /// The assembled scheme.
 pub struct Scheme {
     pub kernel: Kernel,
-    /// `table[phase_i][phase_j]`: the terms acting on i from j.
-    table: [[Terms; Phase::COUNT]; Phase::COUNT],
-    /// The same, as straight-line term sets for the pair loop.
+    /// `sets[phase_i][phase_j]`: the terms acting on i from j, as straight-line term sets.
     sets: [[TermSet; Phase::COUNT]; Phase::COUNT],
     artificial_stress: Option<ArtificialStress>,
     interface: bool,
@@ -159,10 +157,7 @@ impl Scheme {
             .collect();
         Scheme {
             kernel: num.kernel,
-            sets: table
-                .clone()
-                .map(|row| row.map(|terms| TermSet::from_terms(&terms))),
-            table,
+            sets: table.map(|row| row.map(|terms| TermSet::from_terms(&terms))),
             artificial_stress: art,
             interface,
             damage,
@@ -336,11 +331,11 @@ impl Scheme {
         // The pair loop's neighbour indices come from this grid: it must cover these n
         // particles (what makes the unchecked reads of `terms::at` sound).
         assert_eq!(grid.len(), n, "cell grid built for another particle count");
-        // A particle at rest state (zero stress and pressure, reference density) whose every
-        // neighbour candidate is also at rest state with exactly its velocity has exactly zero
-        // pair rates: every term is a product with a zero velocity difference, stress or
-        // density difference, and IEEE sums of ±0 starting from +0 are +0. Skipping it changes
-        // no bit of the result (tested), only the work.
+        // A particle at rest state (zero stress and pressure, reference density) gets exactly
+        // zero rates from a neighbour at rest state with exactly its velocity: every term is a
+        // product with a zero velocity difference, stress or density difference, and IEEE
+        // sums of ±0 starting from +0 are +0. Skipping such pairs changes no bit of the result
+        // (tested), only the work.
         let trivial: Vec<bool> = if self.skip_quiescent {
             (0..n)
                 .into_par_iter()
@@ -357,32 +352,6 @@ impl Scheme {
                 .collect()
         } else {
             Vec::new()
-        };
-        let quiescent = |i: usize| -> Option<u64> {
-            if !self.skip_quiescent || !trivial[i] {
-                return None;
-            }
-            let (vx, vy) = (s.vx[i], s.vy[i]);
-            let mut ok = true;
-            let mut within = 0u64;
-            grid.for_each_candidate(i, &s.x, &s.y, |j| {
-                if !ok || j == i {
-                    return;
-                }
-                if !(trivial[j] && s.vx[j] == vx && s.vy[j] == vy) {
-                    ok = false;
-                    return;
-                }
-                let dx = grid.dx(s.x[i], s.x[j]);
-                let dy = s.y[i] - s.y[j];
-                let rs = Kernel::SUPPORT * 0.5 * (props.h[i] + props.h[j]);
-                if dx * dx + dy * dy < rs * rs
-                    && !self.table[props.phase[i].index()][props.phase[j].index()].is_empty()
-                {
-                    within += 1;
-                }
-            });
-            ok.then_some(within)
         };
         out.drho.resize(n, 0.0);
         out.ax.resize(n, 0.0);
@@ -402,13 +371,7 @@ impl Scheme {
             .into_par_iter()
             .enumerate()
             .map(|(i, (drho, ax, ay, de, ds, strain))| {
-                let (acc, pairs, skipped) = match quiescent(i) {
-                    Some(skipped) => (Acc::default(), 0, skipped),
-                    None => {
-                        let (acc, pairs) = self.pair_loop(&fields, grid, i);
-                        (acc, pairs, 0)
-                    }
-                };
+                let (acc, pairs, skipped) = self.pair_loop(&fields, grid, &trivial, i);
                 *drho = acc.drho;
                 match props.phase[i] {
                     Phase::Wall => {
@@ -447,15 +410,25 @@ impl Scheme {
         out.pairs_skipped = skipped;
     }
 
-    /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order.
+    /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order;
+    /// returns the sums, the pairs evaluated and the pairs skipped as exactly zero (`trivial`
+    /// is empty when skipping is off).
     #[inline]
-    fn pair_loop(&self, f: &Fields, grid: &CellGrid, i: usize) -> (Acc, u64) {
+    fn pair_loop(
+        &self,
+        f: &Fields,
+        grid: &CellGrid,
+        trivial: &[bool],
+        i: usize,
+    ) -> (Acc, u64, u64) {
         let (s, props, d) = (f.s, f.props, f.d);
         let kernel = self.kernel;
         let row = &self.sets[props.phase[i].index()];
         let mut acc = Acc::default();
-        let mut pairs = 0u64;
+        let (mut pairs, mut skipped) = (0u64, 0u64);
         let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
+        let (vxi, vyi) = (s.vx[i], s.vy[i]);
+        let quiet_i = !trivial.is_empty() && trivial[i];
         grid.for_each_candidate(i, &s.x, &s.y, |j| {
             // Distance first: about half the candidates lie outside the support.
             let dx = grid.dx(xi, at(&s.x, j));
@@ -471,6 +444,11 @@ impl Scheme {
             if terms.is_empty() {
                 return;
             }
+            let (vxj, vyj) = (at(&s.vx, j), at(&s.vy, j));
+            if quiet_i && trivial[j] && vxj == vxi && vyj == vyi {
+                skipped += 1;
+                return;
+            }
             let inv_h = if hi == hj { inv_hi } else { 1.0 / h };
             let r = r2.sqrt();
             let g = kernel.dw_over_r_inv(r, inv_h);
@@ -484,12 +462,12 @@ impl Scheme {
                 inv_h,
                 gx: g * dx,
                 gy: g * dy,
-                vx: s.vx[i] - at(&s.vx, j),
-                vy: s.vy[i] - at(&s.vy, j),
+                vx: vxi - vxj,
+                vy: vyi - vyj,
             };
             pairs += 1;
             terms.eval(f, &pair, &mut acc);
         });
-        (acc, pairs)
+        (acc, pairs, skipped)
     }
 }
