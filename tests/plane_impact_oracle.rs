@@ -141,12 +141,12 @@ fn check(eos: EosKind, coupling: Coupling) {
         c.rms(),
         f.rms()
     );
-    if coupling == Coupling::InterfaceStress && c.energy_growth > 1e-9 {
+    if coupling == Coupling::InterfaceStress {
         // The ghost stress is not the stress of any material whose energy is stored, so the
         // interface pairs can do net positive work; it must vanish with the spacing (first
-        // order: 0.87 % → 0.43 % with Tait water).
+        // order: 0.87 % → 0.43 % with Tait water), or stay at round-off (linear water).
         assert!(
-            f.energy_growth < 0.7 * c.energy_growth,
+            f.energy_growth < (0.7 * c.energy_growth).max(1e-9),
             "{eos:?}/{coupling:?}: energy growth did not fall under refinement: {:.2e} → {:.2e}",
             c.energy_growth,
             f.energy_growth
