@@ -30,9 +30,27 @@ pub struct Args {
     /// Thread counts to run each case with (default: 1 and all cores).
     #[arg(long, value_delimiter = ',')]
     pub threads: Vec<usize>,
+    /// Cases to run (default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub cases: Vec<Case>,
+    /// Runs of each case and thread count; the fastest is reported (run times on a shared
+    /// machine vary from run to run, the fastest is the least disturbed).
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+}
+
+/// The bench cases.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Case {
+    /// The paper case (885 m/s, 4.2 µs).
+    Paper,
+    /// Pairs of granite blocks of `--sizes` and `--large-particles` particles.
+    Blocks,
+    /// PySPH's elastic rings, without and with quiescent skipping.
+    Rings,
 }
 
 fn job(scene: serde_json::Value, numerics: Numerics, end_time_us: f64) -> Job {
@@ -66,17 +84,24 @@ fn no_skipping() -> Numerics {
 }
 
 fn cases(a: &Args) -> Vec<(String, Job)> {
-    let mut v = vec![(
-        "paper case 885 m/s, 4.2 µs".to_string(),
-        job(
-            serde_json::json!({ "jet_on_block": { "jet_velocity_m_s": 885, "standoff_mm": 0.2 } }),
-            Numerics::default(),
-            4.2,
-        ),
-    )];
+    let want = |c: Case| a.cases.is_empty() || a.cases.contains(&c);
+    let mut v = Vec::new();
+    if want(Case::Paper) {
+        v.push((
+            "paper case 885 m/s, 4.2 µs".to_string(),
+            job(
+                serde_json::json!({ "jet_on_block": { "jet_velocity_m_s": 885, "standoff_mm": 0.2 } }),
+                Numerics::default(),
+                4.2,
+            ),
+        ));
+    }
     let mut sizes = a.sizes.clone();
     if a.large_particles > 0 {
         sizes.push(a.large_particles);
+    }
+    if !want(Case::Blocks) {
+        sizes.clear();
     }
     for n in sizes.into_iter().filter(|&n| n >= 2) {
         // Two granite blocks of half the particles each, meeting at 50 m/s.
@@ -117,6 +142,9 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
         "bodies": [ ring(-41.0, u, "left"), ring(41.0, -u, "right") ],
         "time_origin": "start"
     } });
+    if !want(Case::Rings) {
+        return v;
+    }
     v.push((
         "PySPH rings (2 rubber annuli), no skipping".to_string(),
         for_steps(job(rings.clone(), no_skipping(), 1.0), a.steps * 20),
@@ -154,6 +182,10 @@ pub fn run(a: Args) -> i32 {
         eprintln!("error: --threads: counts must be at least 1");
         return EXIT_BAD_INPUT;
     }
+    if a.repeat == 0 {
+        eprintln!("error: --repeat: must be at least 1");
+        return EXIT_BAD_INPUT;
+    }
     let header: Vec<String> = [
         "case",
         "threads",
@@ -177,17 +209,27 @@ pub fn run(a: Args) -> i32 {
         let mut base = None;
         for &t in &threads {
             eprintln!("bench: {name}, {t} thread(s) ...");
-            let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
-                Ok(Ok(r)) => r,
-                Ok(Err(e)) => {
-                    eprintln!("error: {name}: {e}");
-                    return EXIT_FAILED;
+            let mut best: Option<engine::JobResult> = None;
+            for _ in 0..a.repeat {
+                let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
+                    Ok(Ok(r)) => r,
+                    Ok(Err(e)) => {
+                        eprintln!("error: {name}: {e}");
+                        return EXIT_FAILED;
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return EXIT_BAD_INPUT;
+                    }
+                };
+                if best
+                    .as_ref()
+                    .is_none_or(|b| r.run.wall_time_s < b.run.wall_time_s)
+                {
+                    best = Some(r);
                 }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return EXIT_BAD_INPUT;
-                }
-            };
+            }
+            let r = best.expect("repeat ≥ 1");
             let f = &r.run;
             largest = largest.max(f.particles);
             let wall = f.wall_time_s.max(1e-12);
@@ -230,6 +272,7 @@ pub fn run(a: Args) -> i32 {
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "cores": all,
+                "repeat": a.repeat,
                 "cases": json,
                 "peak_rss_bytes": rss,
                 "peak_rss_bytes_per_particle_of_largest": rss.map(|b| b / largest.max(1) as f64),
@@ -239,7 +282,7 @@ pub fn run(a: Args) -> i32 {
         Format::Csv => print!("{}", super::table::csv(&header, &rows)),
         Format::Table => {
             print!("{}", render(&header, &rows));
-            println!("cores: {all}");
+            println!("cores: {all}; fastest of {} run(s) per row", a.repeat);
             if let Some(b) = rss {
                 println!(
                     "peak memory: {} MiB, {} bytes per particle of the largest case ({largest} particles)",

@@ -278,53 +278,120 @@ impl CellGrid {
     /// distance. `x`, `y` are the positions the grid was built for.
     #[inline]
     pub fn for_each_candidate(&self, i: usize, x: &[f64], y: &[f64], mut f: impl FnMut(usize)) {
-        let nl = self.levels.len();
-        let a = self.level_of[i] as usize;
-        for (b, l) in self.levels.iter().enumerate() {
-            let m = self.span[a * nl + b];
-            let (cx, cy) = if a == b {
-                self.cell_of[i]
-            } else {
-                Self::raw_cell(l, self.periodic, x[i], y[i])
-            };
-            let y_lo = (cy - m).max(0);
-            let y_hi = (cy + m).min(l.ny as i64 - 1);
-            if y_lo > y_hi {
-                continue;
+        for run in self.candidate_runs(i, x, y) {
+            for &j in run {
+                f(j as usize);
             }
-            let mut xs = [0usize; 2 * MAX_SPAN as usize + 1];
-            let mut nxs = 0;
-            if self.periodic.is_some() && 2 * m + 1 >= l.nx as i64 {
-                // Every column once (nx ≤ 2m + 1 fits).
-                for (c, v) in xs.iter_mut().enumerate().take(l.nx) {
-                    *v = c;
-                }
-                nxs = l.nx;
+        }
+    }
+
+    /// The candidates of [`for_each_candidate`](Self::for_each_candidate), in the same order,
+    /// as runs of consecutive cells: one slice per row of cells (two where a periodic row
+    /// wraps), so a caller can filter a run without a call per candidate.
+    #[inline(always)]
+    pub fn candidate_runs<'a>(&'a self, i: usize, x: &[f64], y: &[f64]) -> CandidateRuns<'a> {
+        CandidateRuns {
+            grid: self,
+            a: self.level_of[i] as usize,
+            cell: self.cell_of[i],
+            x: x[i],
+            y: y[i],
+            next_level: 0,
+            level: None,
+            cols: [(0, 0); 2],
+            ncols: 0,
+            col: 0,
+            row: 0,
+            row_hi: 0,
+        }
+    }
+}
+
+/// Iterator over the candidate runs of one particle; see [`CellGrid::candidate_runs`].
+pub struct CandidateRuns<'a> {
+    grid: &'a CellGrid,
+    /// Level of the particle, its cell there and its position.
+    a: usize,
+    cell: (i64, i64),
+    x: f64,
+    y: f64,
+    next_level: usize,
+    /// The level being walked, its column ranges `[lo, hi)` (ascending), the next range and
+    /// the rows left.
+    level: Option<&'a Level>,
+    cols: [(usize, usize); 2],
+    ncols: usize,
+    col: usize,
+    row: usize,
+    row_hi: usize,
+}
+
+impl<'a> CandidateRuns<'a> {
+    /// Set up the walk of level b; false if no cell of it is in reach.
+    #[inline(always)]
+    fn enter(&mut self, b: usize) -> bool {
+        let g = self.grid;
+        let l = &g.levels[b];
+        let m = g.span[self.a * g.levels.len() + b];
+        let (cx, cy) = if self.a == b {
+            self.cell
+        } else {
+            CellGrid::raw_cell(l, g.periodic, self.x, self.y)
+        };
+        let y_lo = (cy - m).max(0);
+        let y_hi = (cy + m).min(l.ny as i64 - 1);
+        if y_lo > y_hi {
+            return false;
+        }
+        let nx = l.nx as i64;
+        if g.periodic.is_some() && 2 * m + 1 >= nx {
+            // Every column once.
+            (self.cols[0], self.ncols) = ((0, l.nx), 1);
+        } else if g.periodic.is_some() {
+            let (lo, hi) = ((cx - m).rem_euclid(nx), (cx + m).rem_euclid(nx));
+            if lo <= hi {
+                (self.cols[0], self.ncols) = ((lo as usize, hi as usize + 1), 1);
             } else {
-                for d in -m..=m {
-                    let c = cx + d;
-                    let c = if self.periodic.is_some() {
-                        c.rem_euclid(l.nx as i64)
-                    } else if c < 0 || c >= l.nx as i64 {
-                        continue;
-                    } else {
-                        c
-                    } as usize;
-                    xs[nxs] = c;
-                    nxs += 1;
-                }
-                if self.periodic.is_some() {
-                    xs[..nxs].sort_unstable();
-                }
+                self.cols = [(0, hi as usize + 1), (lo as usize, l.nx)];
+                self.ncols = 2;
             }
-            for yy in y_lo as usize..=y_hi as usize {
-                for &xx in &xs[..nxs] {
-                    let cc = yy * l.nx + xx;
-                    for k in l.start[cc]..l.start[cc + 1] {
-                        f(l.sorted[k as usize] as usize);
+        } else {
+            let (lo, hi) = ((cx - m).max(0), (cx + m).min(nx - 1));
+            if lo > hi {
+                return false;
+            }
+            (self.cols[0], self.ncols) = ((lo as usize, hi as usize + 1), 1);
+        }
+        self.level = Some(l);
+        (self.col, self.row, self.row_hi) = (0, y_lo as usize, y_hi as usize);
+        true
+    }
+}
+
+impl<'a> Iterator for CandidateRuns<'a> {
+    type Item = &'a [u32];
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<&'a [u32]> {
+        loop {
+            if let Some(l) = self.level {
+                if self.row <= self.row_hi {
+                    let (lo, hi) = self.cols[self.col];
+                    let base = self.row * l.nx;
+                    let (k0, k1) = (l.start[base + lo], l.start[base + hi]);
+                    self.col += 1;
+                    if self.col == self.ncols {
+                        (self.col, self.row) = (0, self.row + 1);
                     }
+                    return Some(&l.sorted[k0 as usize..k1 as usize]);
                 }
+                self.level = None;
             }
+            if self.next_level == self.grid.levels.len() {
+                return None;
+            }
+            self.next_level += 1;
+            self.enter(self.next_level - 1);
         }
     }
 }

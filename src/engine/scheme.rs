@@ -370,41 +370,44 @@ impl Scheme {
         )
             .into_par_iter()
             .enumerate()
-            .map(|(i, (drho, ax, ay, de, ds, strain))| {
-                let (acc, pairs, skipped) = self.pair_loop(&fields, grid, &trivial, i);
-                *drho = acc.drho;
-                match props.phase[i] {
-                    Phase::Wall => {
-                        (*ax, *ay, *de, *ds, *strain) = (0.0, 0.0, 0.0, [0.0; 4], 0.0);
+            .map_init(
+                Within::default,
+                |buf, (i, (drho, ax, ay, de, ds, strain))| {
+                    let (acc, pairs, skipped) = self.pair_loop(&fields, grid, &trivial, buf, i);
+                    *drho = acc.drho;
+                    match props.phase[i] {
+                        Phase::Wall => {
+                            (*ax, *ay, *de, *ds, *strain) = (0.0, 0.0, 0.0, [0.0; 4], 0.0);
+                        }
+                        Phase::Fluid => {
+                            *ax = acc.ax + gx;
+                            *ay = acc.ay + gy;
+                            // de = (p/ρ²) dρ + viscous heating: the first law for an inviscid fluid.
+                            *de = d.p[i] / (s.rho[i] * s.rho[i]) * acc.drho + acc.heat;
+                            *ds = [0.0; 4];
+                            *strain = 0.0;
+                        }
+                        Phase::Solid => {
+                            *ax = acc.ax + gx;
+                            *ay = acc.ay + gy;
+                            *de = acc.heat;
+                            *strain = hooke_jaumann::effective_strain_rate(&acc.l);
+                            *ds = match (
+                                &self.materials[props.material[i] as usize],
+                                parts.damage[i] < 1.0,
+                            ) {
+                                (Material::Solid(m), true) => hooke_jaumann::stress_rate(
+                                    m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],
+                                ),
+                                // A failed particle carries no deviatoric stress: skip its stress
+                                // work.
+                                _ => [0.0; 4],
+                            };
+                        }
                     }
-                    Phase::Fluid => {
-                        *ax = acc.ax + gx;
-                        *ay = acc.ay + gy;
-                        // de = (p/ρ²) dρ + viscous heating: the first law for an inviscid fluid.
-                        *de = d.p[i] / (s.rho[i] * s.rho[i]) * acc.drho + acc.heat;
-                        *ds = [0.0; 4];
-                        *strain = 0.0;
-                    }
-                    Phase::Solid => {
-                        *ax = acc.ax + gx;
-                        *ay = acc.ay + gy;
-                        *de = acc.heat;
-                        *strain = hooke_jaumann::effective_strain_rate(&acc.l);
-                        *ds = match (
-                            &self.materials[props.material[i] as usize],
-                            parts.damage[i] < 1.0,
-                        ) {
-                            (Material::Solid(m), true) => hooke_jaumann::stress_rate(
-                                m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],
-                            ),
-                            // A failed particle carries no deviatoric stress: skip its stress
-                            // work.
-                            _ => [0.0; 4],
-                        };
-                    }
-                }
-                (pairs, skipped)
-            })
+                    (pairs, skipped)
+                },
+            )
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
         out.pairs = pairs;
         out.pairs_skipped = skipped;
@@ -413,44 +416,88 @@ impl Scheme {
     /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order;
     /// returns the sums, the pairs evaluated and the pairs skipped as exactly zero (`trivial`
     /// is empty when skipping is off).
+    ///
+    /// Two passes over each chunk of candidates: the distance test appends every candidate to
+    /// a small buffer and advances its length only when the candidate is within the support
+    /// (no branch on an outcome that is random half the time); the terms then run over the
+    /// buffer in the same order.
     #[inline]
     fn pair_loop(
         &self,
         f: &Fields,
         grid: &CellGrid,
         trivial: &[bool],
+        buf: &mut Within,
         i: usize,
     ) -> (Acc, u64, u64) {
+        let (s, props) = (f.s, f.props);
+        let mut acc = Acc::default();
+        let mut count = (0u64, 0u64);
+        let (xi, yi, hi) = (s.x[i], s.y[i], props.h[i]);
+        let quiet_i = !trivial.is_empty() && trivial[i];
+        let mut nb = 0usize;
+        for run in grid.candidate_runs(i, &s.x, &s.y) {
+            for &j in run {
+                let j = j as usize;
+                let dx = grid.dx(xi, at(&s.x, j));
+                let dy = yi - at(&s.y, j);
+                let r2 = dx * dx + dy * dy;
+                let h = 0.5 * (hi + at(&props.h, j));
+                let rs = Kernel::SUPPORT * h;
+                buf.j[nb] = j as u32;
+                buf.dx[nb] = dx;
+                buf.dy[nb] = dy;
+                buf.r2[nb] = r2;
+                nb += (r2 < rs * rs) as usize;
+                if nb == CHUNK {
+                    self.eval_within(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    nb = 0;
+                }
+            }
+        }
+        self.eval_within(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+        (acc, count.0, count.1)
+    }
+
+    /// The terms acting on i from the first `nb` buffered neighbours, in order; `count` gets
+    /// the pairs evaluated and skipped.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn eval_within(
+        &self,
+        f: &Fields,
+        trivial: &[bool],
+        quiet_i: bool,
+        i: usize,
+        buf: &Within,
+        nb: usize,
+        acc: &mut Acc,
+        count: &mut (u64, u64),
+    ) {
         let (s, props, d) = (f.s, f.props, f.d);
         let kernel = self.kernel;
         let row = &self.sets[props.phase[i].index()];
-        let mut acc = Acc::default();
-        let (mut pairs, mut skipped) = (0u64, 0u64);
-        let (xi, yi, hi, inv_hi) = (s.x[i], s.y[i], props.h[i], d.inv_h[i]);
+        let (hi, inv_hi) = (props.h[i], d.inv_h[i]);
         let (vxi, vyi) = (s.vx[i], s.vy[i]);
-        let quiet_i = !trivial.is_empty() && trivial[i];
-        grid.for_each_candidate(i, &s.x, &s.y, |j| {
-            // Distance first: about half the candidates lie outside the support.
-            let dx = grid.dx(xi, at(&s.x, j));
-            let dy = yi - at(&s.y, j);
-            let r2 = dx * dx + dy * dy;
-            let hj = at(&props.h, j);
-            let h = 0.5 * (hi + hj);
-            let rs = Kernel::SUPPORT * h;
-            if r2 >= rs * rs || j == i {
-                return;
+        for k in 0..nb.min(CHUNK) {
+            let j = buf.j[k] as usize;
+            if j == i {
+                continue;
             }
             let terms = &row[at(&props.phase, j).index()];
             if terms.is_empty() {
-                return;
+                continue;
             }
             let (vxj, vyj) = (at(&s.vx, j), at(&s.vy, j));
             if quiet_i && trivial[j] && vxj == vxi && vyj == vyi {
-                skipped += 1;
-                return;
+                count.1 += 1;
+                continue;
             }
+            let hj = at(&props.h, j);
+            let h = 0.5 * (hi + hj);
             let inv_h = if hi == hj { inv_hi } else { 1.0 / h };
-            let r = r2.sqrt();
+            let (dx, dy) = (buf.dx[k], buf.dy[k]);
+            let r = buf.r2[k].sqrt();
             let g = kernel.dw_over_r_inv(r, inv_h);
             let pair = Pair {
                 i,
@@ -465,9 +512,30 @@ impl Scheme {
                 vx: vxi - vxj,
                 vy: vyi - vyj,
             };
-            pairs += 1;
-            terms.eval(f, &pair, &mut acc);
-        });
-        (acc, pairs, skipped)
+            count.0 += 1;
+            terms.eval(f, &pair, acc);
+        }
+    }
+}
+
+/// Candidates per chunk of the pair loop's buffer.
+const CHUNK: usize = 64;
+
+/// The pair loop's buffer: candidates within the support and their separations.
+struct Within {
+    j: [u32; CHUNK],
+    dx: [f64; CHUNK],
+    dy: [f64; CHUNK],
+    r2: [f64; CHUNK],
+}
+
+impl Default for Within {
+    fn default() -> Self {
+        Within {
+            j: [0; CHUNK],
+            dx: [0.0; CHUNK],
+            dy: [0.0; CHUNK],
+            r2: [0.0; CHUNK],
+        }
     }
 }
