@@ -8,6 +8,11 @@
 //! ±0.059 c0 with c0 = √(E/ρ), artificial stress on). The blocks and the rings run with
 //! quiescent skipping off, so their pair rates are the pair loop's throughput; the paper case
 //! and a second rings run keep the default (on) and report the fraction skipped.
+//!
+//! Rates and speed-ups are over the stepping: the wall time less the setup (building the
+//! scene's particles), which the table shows apart. Each row's peak memory is the process's
+//! peak while the row ran (reset before it), so it also holds the process's baseline and what
+//! the allocator kept from earlier rows.
 
 use super::table::{num, render};
 use super::{with_threads, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -156,6 +161,11 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
     v
 }
 
+/// Reset the peak resident memory to the current one (Linux ≥ 4.0: `5` into `clear_refs`).
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
 /// Peak resident memory of this process [bytes] (Linux `VmHWM`).
 fn peak_rss() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -194,21 +204,28 @@ pub fn run(a: Args) -> i32 {
         "pair_evals",
         "skipped_pct",
         "wall_s",
+        "setup_s",
         "particle_steps_per_s",
         "pairs_per_s",
         "pairs_per_s_per_thread",
         "speedup",
+        "peak_mib",
+        "bytes_per_particle",
     ]
     .iter()
     .map(|s| s.to_string())
     .collect();
     let mut rows = Vec::new();
     let mut json = Vec::new();
-    let mut largest = 0u64;
+    // Bytes per particle of the largest case: the most any of its rows needed.
+    let mut largest = (0u64, None::<f64>);
     for (name, j) in cases(&a) {
         let mut base = None;
         for &t in &threads {
             eprintln!("bench: {name}, {t} thread(s) ...");
+            // Each row's peak from here on: the process's baseline, what the allocator kept
+            // from earlier rows, and this case's own peak.
+            let reset = reset_peak_rss();
             let mut best: Option<engine::JobResult> = None;
             for _ in 0..a.repeat {
                 let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
@@ -231,18 +248,30 @@ pub fn run(a: Args) -> i32 {
             }
             let r = best.expect("repeat ≥ 1");
             let f = &r.run;
-            largest = largest.max(f.particles);
+            let peak = peak_rss().filter(|_| reset);
+            let per_particle = peak.map(|b| b / f.particles.max(1) as f64);
+            if f.particles > largest.0 {
+                largest = (f.particles, None);
+            }
+            if f.particles == largest.0 {
+                largest.1 = match (largest.1, per_particle) {
+                    (Some(a), Some(b)) => Some(a.max(b)),
+                    (a, b) => a.or(b),
+                };
+            }
             let wall = f.wall_time_s.max(1e-12);
-            let ps = (f.particles * f.steps) as f64 / wall;
-            let pairs = f.pair_evaluations as f64 / wall;
+            // Rates over the stepping, without the scene's construction.
+            let stepping = (f.wall_time_s - f.setup_time_s).max(1e-12);
+            let ps = (f.particles * f.steps) as f64 / stepping;
+            let pairs = f.pair_evaluations as f64 / stepping;
             let skipped_pct = 100.0 * f.pair_evaluations_skipped as f64
                 / (f.pair_evaluations + f.pair_evaluations_skipped).max(1) as f64;
             let speedup = match base {
                 None => {
-                    base = Some(wall);
+                    base = Some(stepping);
                     1.0
                 }
-                Some(b) => b / wall,
+                Some(b) => b / stepping,
             };
             rows.push(vec![
                 name.clone(),
@@ -252,21 +281,25 @@ pub fn run(a: Args) -> i32 {
                 num(f.pair_evaluations as f64),
                 num(skipped_pct),
                 num(wall),
+                num(f.setup_time_s),
                 num(ps),
                 num(pairs),
                 num(pairs / t as f64),
                 num(speedup),
+                peak.map_or("-".into(), |b| num(b / 1048576.0)),
+                per_particle.map_or("-".into(), num),
             ]);
             json.push(serde_json::json!({
                 "case": name, "threads": t, "particles": f.particles, "steps": f.steps,
                 "pair_evaluations": f.pair_evaluations,
                 "pair_evaluations_skipped": f.pair_evaluations_skipped, "wall_time_s": wall,
-                "particle_steps_per_s": ps, "pair_evaluations_per_s": pairs,
-                "speedup": speedup,
+                "setup_time_s": f.setup_time_s, "particle_steps_per_s": ps, "pair_evaluations_per_s": pairs,
+                "speedup": speedup, "peak_rss_bytes": peak,
+                "peak_rss_bytes_per_particle": per_particle,
             }));
         }
     }
-    let rss = peak_rss();
+    let (largest, per_particle) = largest;
     match a.format {
         Format::Json => println!(
             "{}",
@@ -274,8 +307,7 @@ pub fn run(a: Args) -> i32 {
                 "cores": all,
                 "repeat": a.repeat,
                 "cases": json,
-                "peak_rss_bytes": rss,
-                "peak_rss_bytes_per_particle_of_largest": rss.map(|b| b / largest.max(1) as f64),
+                "peak_rss_bytes_per_particle_of_largest": per_particle,
             }))
             .expect("serialises")
         ),
@@ -283,11 +315,11 @@ pub fn run(a: Args) -> i32 {
         Format::Table => {
             print!("{}", render(&header, &rows));
             println!("cores: {all}; fastest of {} run(s) per row", a.repeat);
-            if let Some(b) = rss {
+            if let Some(b) = per_particle {
                 println!(
-                    "peak memory: {} MiB, {} bytes per particle of the largest case ({largest} particles)",
-                    num(b / 1048576.0),
-                    num(b / largest.max(1) as f64)
+                    "peak memory: {} bytes per particle of the largest case ({largest} particles; \
+                     the process's peak while its rows ran)",
+                    num(b)
                 );
             }
         }

@@ -304,6 +304,10 @@ pub struct RunFigures {
     #[serde(default)]
     pub pair_evaluations_skipped: u64,
     pub wall_time_s: f64,
+    /// Of the wall time, the part spent building the scene's particles and assembling the
+    /// scheme, before the first step [s].
+    #[serde(default)]
+    pub setup_time_s: f64,
     pub pair_evaluations_per_s: f64,
     /// (Σm(end) − Σm(start))/Σm(start).
     pub mass_drift_rel: f64,

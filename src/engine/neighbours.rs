@@ -50,8 +50,8 @@ pub struct CellGrid {
     /// `span[a * levels + b]`: cells to scan either side in level b from a particle of level a.
     span: Vec<i64>,
     level_of: Vec<u8>,
-    /// Raw cell coordinates of each particle in its own level.
-    cell_of: Vec<(i64, i64)>,
+    /// Cell of each particle in its own level, `cy·nx + cx`.
+    cell_of: Vec<u32>,
 }
 
 /// Error when positions cannot be binned (non-finite or absurdly spread coordinates).
@@ -201,7 +201,7 @@ impl CellGrid {
             l.start.clear();
             l.start.resize(nx * ny + 1, 0);
         }
-        self.cell_of.resize(n, (0, 0));
+        self.cell_of.resize(n, 0);
         let (levels, level_of) = (&self.levels, &self.level_of);
         self.cell_of
             .par_iter_mut()
@@ -210,12 +210,18 @@ impl CellGrid {
             .for_each(|(i, c)| {
                 let l = &levels[level_of[i] as usize];
                 let (cx, cy) = Self::raw_cell(l, periodic, x[i], y[i]);
-                *c = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+                let (cx, cy) = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
+                *c = (cy as usize * l.nx + cx as usize) as u32;
             });
-        for i in 0..n {
-            let l = &mut self.levels[self.level_of[i] as usize];
-            let (cx, cy) = self.cell_of[i];
-            l.start[cy as usize * l.nx + cx as usize + 1] += 1;
+        // Stable counting sort by cell (serial: two passes over 4 bytes per particle).
+        if let [l] = &mut self.levels[..] {
+            for &c in &self.cell_of {
+                l.start[c as usize + 1] += 1;
+            }
+        } else {
+            for (&k, &c) in self.level_of.iter().zip(&self.cell_of) {
+                self.levels[k as usize].start[c as usize + 1] += 1;
+            }
         }
         for l in &mut self.levels {
             for c in 0..l.nx * l.ny {
@@ -228,13 +234,18 @@ impl CellGrid {
             .iter()
             .map(|l| l.start[..l.nx * l.ny].to_vec())
             .collect();
-        for i in 0..n {
-            let k = self.level_of[i] as usize;
-            let l = &mut self.levels[k];
-            let (cx, cy) = self.cell_of[i];
-            let c = cy as usize * l.nx + cx as usize;
-            l.sorted[fill[k][c] as usize] = i as u32;
-            fill[k][c] += 1;
+        if let ([l], [fill]) = (&mut self.levels[..], &mut fill[..]) {
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                let f = &mut fill[c as usize];
+                l.sorted[*f as usize] = i as u32;
+                *f += 1;
+            }
+        } else {
+            for (i, (&k, &c)) in self.level_of.iter().zip(&self.cell_of).enumerate() {
+                let f = &mut fill[k as usize][c as usize];
+                self.levels[k as usize].sorted[*f as usize] = i as u32;
+                *f += 1;
+            }
         }
         Ok(())
     }
@@ -312,7 +323,7 @@ pub struct CandidateRuns<'a> {
     grid: &'a CellGrid,
     /// Level of the particle, its cell there and its position.
     a: usize,
-    cell: (i64, i64),
+    cell: u32,
     x: f64,
     y: f64,
     next_level: usize,
@@ -334,7 +345,8 @@ impl<'a> CandidateRuns<'a> {
         let l = &g.levels[b];
         let m = g.span[self.a * g.levels.len() + b];
         let (cx, cy) = if self.a == b {
-            self.cell
+            let c = self.cell as usize;
+            ((c % l.nx) as i64, (c / l.nx) as i64)
         } else {
             CellGrid::raw_cell(l, g.periodic, self.x, self.y)
         };

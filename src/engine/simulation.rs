@@ -229,6 +229,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     // One rates buffer: F(uⁿ) is used up by the predictor before F(u*) is evaluated.
     let mut rates = Rates::default();
     let mut half = parts.state.clone();
+    let setup = started.elapsed().as_secs_f64();
     let grid_err = |e: super::neighbours::GridError, t: f64| EngineError::Unstable {
         guard: "non_finite_position".into(),
         time_us: t * 1e6,
@@ -397,6 +398,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     run.pair_evaluations = pairs;
     run.pair_evaluations_skipped = skipped;
     run.wall_time_s = wall;
+    run.setup_time_s = setup;
     run.pair_evaluations_per_s = if wall > 0.0 { pairs as f64 / wall } else { 0.0 };
     run.terms = scheme.term_names.clone();
     Ok(result)
