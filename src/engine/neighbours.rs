@@ -143,7 +143,7 @@ impl CellGrid {
                 })
                 .collect();
         }
-        self.level_of.resize(n, 0);
+        super::particles::resize_zeroed(&mut self.level_of, n, 0);
         self.level_of
             .par_iter_mut()
             .zip(h.par_iter())
@@ -201,7 +201,7 @@ impl CellGrid {
             l.start.clear();
             l.start.resize(nx * ny + 1, 0);
         }
-        self.cell_of.resize(n, 0);
+        super::particles::resize_zeroed(&mut self.cell_of, n, 0);
         let (levels, level_of) = (&self.levels, &self.level_of);
         self.cell_of
             .par_iter_mut()
@@ -267,6 +267,12 @@ impl CellGrid {
 
     pub fn is_empty(&self) -> bool {
         self.level_of.is_empty()
+    }
+
+    /// Whether x wraps (minimum image).
+    #[inline]
+    pub fn is_periodic(&self) -> bool {
+        self.periodic.is_some()
     }
 
     /// Minimum-image separation `x_i − x_j` in x.

@@ -126,3 +126,14 @@ impl Particles {
         self.damage.push(0.0);
     }
 }
+
+/// Resize `v` to `n` values of `zero`; a new vector comes zeroed from the allocator (untouched
+/// pages), so its memory is first touched, and the kernel's page clearing done, by whichever
+/// (parallel) loop writes it first rather than here on one thread.
+pub(crate) fn resize_zeroed<T: Clone>(v: &mut Vec<T>, n: usize, zero: T) {
+    if v.is_empty() {
+        *v = vec![zero; n];
+    } else {
+        v.resize(n, zero);
+    }
+}

@@ -9,7 +9,7 @@ use super::job::{Coupling, Numerics};
 use super::kernel::Kernel;
 use super::material::Material;
 use super::neighbours::CellGrid;
-use super::particles::{Particles, Phase, Props, State};
+use super::particles::{resize_zeroed, Particles, Phase, Props, State};
 use super::terms::antoci2007_interface_stress::InterfaceStress;
 use super::terms::continuity::Continuity;
 use super::terms::gray2001_artificial_stress::ArtificialStress;
@@ -353,12 +353,16 @@ impl Scheme {
         } else {
             Vec::new()
         };
-        out.drho.resize(n, 0.0);
-        out.ax.resize(n, 0.0);
-        out.ay.resize(n, 0.0);
-        out.de.resize(n, 0.0);
-        out.ds.resize(n, [0.0; 4]);
-        out.strain_rate.resize(n, 0.0);
+        for v in [
+            &mut out.drho,
+            &mut out.ax,
+            &mut out.ay,
+            &mut out.de,
+            &mut out.strain_rate,
+        ] {
+            resize_zeroed(v, n, 0.0);
+        }
+        resize_zeroed(&mut out.ds, n, [0.0; 4]);
         let [gx, gy] = self.gravity;
         let (pairs, skipped) = (
             out.drho.par_iter_mut(),
@@ -430,6 +434,26 @@ impl Scheme {
         buf: &mut Within,
         i: usize,
     ) -> (Acc, u64, u64) {
+        // The distance test compiled apart for periodic and open scenes (no per-candidate
+        // check of which it is).
+        if grid.is_periodic() {
+            self.pair_loop_dx(f, grid, trivial, buf, i, |a, b| grid.dx(a, b))
+        } else {
+            self.pair_loop_dx(f, grid, trivial, buf, i, |a, b| a - b)
+        }
+    }
+
+    /// [`pair_loop`](Self::pair_loop) with `dx(x_i, x_j)` the x separation.
+    #[inline(always)]
+    fn pair_loop_dx(
+        &self,
+        f: &Fields,
+        grid: &CellGrid,
+        trivial: &[bool],
+        buf: &mut Within,
+        i: usize,
+        dx_of: impl Fn(f64, f64) -> f64,
+    ) -> (Acc, u64, u64) {
         let (s, props) = (f.s, f.props);
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
@@ -439,7 +463,7 @@ impl Scheme {
         for run in grid.candidate_runs(i, &s.x, &s.y) {
             for &j in run {
                 let j = j as usize;
-                let dx = grid.dx(xi, at(&s.x, j));
+                let dx = dx_of(xi, at(&s.x, j));
                 let dy = yi - at(&s.y, j);
                 let r2 = dx * dx + dy * dy;
                 let h = 0.5 * (hi + at(&props.h, j));

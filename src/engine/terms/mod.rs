@@ -63,7 +63,7 @@ impl Derived {
             &mut self.inv_h,
             &mut self.inv_w_dp,
         ] {
-            v.resize(n, 0.0);
+            super::particles::resize_zeroed(v, n, 0.0);
         }
     }
 }
