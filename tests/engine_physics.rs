@@ -180,6 +180,7 @@ fn one_and_two_threads_agree_bit_for_bit() {
             .unwrap();
         let mut r = pool.install(|| common::run(&job));
         r.run.wall_time_s = 0.0;
+        r.run.setup_time_s = 0.0;
         r.run.pair_evaluations_per_s = 0.0;
         serde_json::to_string(&r).unwrap()
     };
@@ -275,6 +276,7 @@ fn quiescent_skipping_is_bit_identical() {
         let mut r = common::run(&job);
         let (pairs, skipped) = (r.run.pair_evaluations, r.run.pair_evaluations_skipped);
         r.run.wall_time_s = 0.0;
+        r.run.setup_time_s = 0.0;
         r.run.pair_evaluations_per_s = 0.0;
         r.run.pair_evaluations = 0;
         r.run.pair_evaluations_skipped = 0;
