@@ -1,5 +1,7 @@
 //! The real binary: `jetcut bench`.
 
+mod common;
+
 use std::process::Command;
 
 fn jetcut() -> Command {
@@ -26,12 +28,7 @@ fn bench_runs_the_chosen_cases_and_reports_the_fastest_run() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::success_json(&out);
     assert_eq!(v["repeat"], 2);
     let cases = v["cases"].as_array().unwrap();
     // Two sizes × two thread counts, blocks only.

@@ -1,5 +1,7 @@
 //! The real binary: `jetcut simulate`.
 
+mod common;
+
 use std::process::Command;
 
 fn jetcut() -> Command {
@@ -31,12 +33,7 @@ fn simulate_prints_a_result() {
         .arg(&f)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::success_json(&out);
     assert!(v["run"]["steps"].as_u64().unwrap() > 0);
     assert!(
         v["metrics"]["peak_rock_compressive_syy_pa"]

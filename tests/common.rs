@@ -18,6 +18,12 @@ pub fn text(o: &Output) -> String {
     )
 }
 
+/// Stdout of a command that must have succeeded, as JSON.
+pub fn success_json(o: &Output) -> Value {
+    assert!(o.status.success(), "{}", text(o));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(o)))
+}
+
 /// Everything that makes a store's results, per key (no wall-clock times, hosts or dates):
 /// the status first, then the result columns, history, probe samples, final state and study
 /// membership. Two stores with equal maps hold the same results bit for bit.
