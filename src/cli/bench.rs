@@ -162,8 +162,9 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
 }
 
 /// Reset the peak resident memory to the current one (Linux ≥ 4.0: `5` into `clear_refs`).
-fn reset_peak_rss() -> bool {
-    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+/// Where that is refused the peak keeps counting from the start.
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 /// Peak resident memory of this process [bytes] (Linux `VmHWM`).
@@ -224,8 +225,9 @@ pub fn run(a: Args) -> i32 {
         for &t in &threads {
             eprintln!("bench: {name}, {t} thread(s) ...");
             // Each row's peak from here on: the process's baseline, what the allocator kept
-            // from earlier rows, and this case's own peak.
-            let reset = reset_peak_rss();
+            // from earlier rows, and this case's own peak. (Where the reset is refused, the
+            // row shows the process's peak so far, an upper bound.)
+            reset_peak_rss();
             let mut best: Option<engine::JobResult> = None;
             for _ in 0..a.repeat {
                 let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
@@ -239,16 +241,14 @@ pub fn run(a: Args) -> i32 {
                         return EXIT_BAD_INPUT;
                     }
                 };
-                if best
-                    .as_ref()
-                    .is_none_or(|b| r.run.wall_time_s < b.run.wall_time_s)
-                {
+                let stepping = |r: &engine::JobResult| r.run.wall_time_s - r.run.setup_time_s;
+                if best.as_ref().is_none_or(|b| stepping(&r) < stepping(b)) {
                     best = Some(r);
                 }
             }
             let r = best.expect("repeat ≥ 1");
             let f = &r.run;
-            let peak = peak_rss().filter(|_| reset);
+            let peak = peak_rss();
             let per_particle = peak.map(|b| b / f.particles.max(1) as f64);
             if f.particles > largest.0 {
                 largest = (f.particles, None);
