@@ -127,9 +127,9 @@ impl Particles {
     }
 }
 
-/// Resize `v` to `n` values of `zero`; a new vector comes zeroed from the allocator (untouched
-/// pages), so its memory is first touched, and the kernel's page clearing done, by whichever
-/// (parallel) loop writes it first rather than here on one thread.
+/// Resize `v` to `n` values of `zero`. A new vector of a value with all bits zero comes zeroed
+/// from the allocator (untouched pages), so its memory is first touched, and the kernel's page
+/// clearing done, by whichever (parallel) loop writes it first rather than here on one thread.
 pub(crate) fn resize_zeroed<T: Clone>(v: &mut Vec<T>, n: usize, zero: T) {
     if v.is_empty() {
         *v = vec![zero; n];
