@@ -374,6 +374,9 @@ impl Scheme {
         )
             .into_par_iter()
             .enumerate()
+            // Pieces of at most 256 particles, so idle workers can steal: a jet particle costs
+            // more than a rock one, and the paper case's 2464 particles came in too few pieces.
+            .with_max_len(256)
             .map_init(
                 Within::default,
                 |buf, (i, (drho, ax, ay, de, ds, strain))| {
