@@ -11,8 +11,8 @@
 //!
 //! Rates and speed-ups are over the stepping: the wall time less the setup (building the
 //! scene's particles), which the table shows apart. Each row's peak memory is the process's
-//! peak while the row ran (reset before it), so it also holds the process's baseline and what
-//! the allocator kept from earlier rows.
+//! peak during the row's first run, after the allocator's free memory is handed back and the
+//! peak reset, so it holds the process's baseline and that run's own need.
 
 use super::table::{num, render};
 use super::{with_threads, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -161,11 +161,30 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
     v
 }
 
-/// Reset the peak resident memory to the current one (Linux ≥ 4.0: `5` into `clear_refs`).
-/// Where that is refused the peak keeps counting from the start.
+/// Hand the allocator's free memory back to the system, then reset the peak resident memory
+/// to the current one (Linux ≥ 4.0: `5` into `clear_refs`), so the next peak is one run's own
+/// need. Where the reset is refused the peak keeps counting from the start.
 fn reset_peak_rss() {
+    release_free_memory();
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
+
+/// glibc keeps freed memory for reuse; without this, each run's peak would also hold what the
+/// allocator kept from the runs before (up to 750 instead of 460 B per particle measured for
+/// the 10⁶ case after a few runs).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn release_free_memory() {
+    extern "C" {
+        fn malloc_trim(pad: usize) -> i32;
+    }
+    // SAFETY: glibc's malloc_trim takes a byte count and only returns free memory.
+    unsafe {
+        malloc_trim(0);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn release_free_memory() {}
 
 /// Peak resident memory of this process [bytes] (Linux `VmHWM`).
 fn peak_rss() -> Option<f64> {
@@ -224,12 +243,12 @@ pub fn run(a: Args) -> i32 {
         let mut base = None;
         for &t in &threads {
             eprintln!("bench: {name}, {t} thread(s) ...");
-            // Each row's peak from here on: the process's baseline, what the allocator kept
-            // from earlier rows, and this case's own peak. (Where the reset is refused, the
-            // row shows the process's peak so far, an upper bound.)
+            // The row's peak is its first run's: the process's baseline and the run's own
+            // need. (Where the reset is refused, the process's peak so far, an upper bound.)
             reset_peak_rss();
             let mut best: Option<engine::JobResult> = None;
-            for _ in 0..a.repeat {
+            let mut peak = None;
+            for rep in 0..a.repeat {
                 let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
                     Ok(Ok(r)) => r,
                     Ok(Err(e)) => {
@@ -241,6 +260,9 @@ pub fn run(a: Args) -> i32 {
                         return EXIT_BAD_INPUT;
                     }
                 };
+                if rep == 0 {
+                    peak = peak_rss();
+                }
                 let stepping = |r: &engine::JobResult| r.run.wall_time_s - r.run.setup_time_s;
                 if best.as_ref().is_none_or(|b| stepping(&r) < stepping(b)) {
                     best = Some(r);
@@ -248,7 +270,6 @@ pub fn run(a: Args) -> i32 {
             }
             let r = best.expect("repeat ≥ 1");
             let f = &r.run;
-            let peak = peak_rss();
             let per_particle = peak.map(|b| b / f.particles.max(1) as f64);
             if f.particles > largest.0 {
                 largest = (f.particles, None);
@@ -318,7 +339,7 @@ pub fn run(a: Args) -> i32 {
             if let Some(b) = per_particle {
                 println!(
                     "peak memory: {} bytes per particle of the largest case ({largest} particles; \
-                     the process's peak while its rows ran)",
+                     the larger of its rows' first-run peaks)",
                     num(b)
                 );
             }
