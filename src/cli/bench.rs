@@ -237,8 +237,8 @@ pub fn run(a: Args) -> i32 {
     .collect();
     let mut rows = Vec::new();
     let mut json = Vec::new();
-    // Bytes per particle of the largest case: the most any of its rows needed.
-    let mut largest = (0u64, None::<f64>);
+    // (particles, bytes per particle) of every row.
+    let mut memory: Vec<(u64, Option<f64>)> = Vec::new();
     for (name, j) in cases(&a) {
         let mut base = None;
         for &t in &threads {
@@ -271,15 +271,7 @@ pub fn run(a: Args) -> i32 {
             let r = best.expect("repeat ≥ 1");
             let f = &r.run;
             let per_particle = peak.map(|b| b / f.particles.max(1) as f64);
-            if f.particles > largest.0 {
-                largest = (f.particles, None);
-            }
-            if f.particles == largest.0 {
-                largest.1 = match (largest.1, per_particle) {
-                    (Some(a), Some(b)) => Some(a.max(b)),
-                    (a, b) => a.or(b),
-                };
-            }
+            memory.push((f.particles, per_particle));
             let wall = f.wall_time_s.max(1e-12);
             // Rates over the stepping, without the scene's construction.
             let stepping = (f.wall_time_s - f.setup_time_s).max(1e-12);
@@ -320,7 +312,13 @@ pub fn run(a: Args) -> i32 {
             }));
         }
     }
-    let (largest, per_particle) = largest;
+    // The largest case's bytes per particle: the most any of its rows needed.
+    let largest = memory.iter().map(|m| m.0).max().unwrap_or(0);
+    let per_particle = memory
+        .iter()
+        .filter(|m| m.0 == largest)
+        .filter_map(|m| m.1)
+        .reduce(f64::max);
     match a.format {
         Format::Json => println!(
             "{}",

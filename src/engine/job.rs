@@ -300,7 +300,8 @@ pub struct RunFigures {
     pub min_dt_s: f64,
     pub max_dt_s: f64,
     pub pair_evaluations: u64,
-    /// Pairs within the support not evaluated because their particle was quiescent.
+    /// Pairs within the support not evaluated because both particles were at rest state with
+    /// the same velocity (their rates from each other are exactly zero).
     #[serde(default)]
     pub pair_evaluations_skipped: u64,
     pub wall_time_s: f64,
