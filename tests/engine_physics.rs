@@ -266,6 +266,48 @@ fn grady_kipp_is_weaker_than_static_at_high_rate_only() {
     assert!(with(885.0, FailureSpec::GradyKipp).cut_depth_mm.unwrap() > 0.0);
 }
 
+/// The AVX2 vector lanes change no bit of the result (paper case to 4.2 µs: water, rock,
+/// fluid–solid pairs through both paths, and artificial stress), with and without quiescent
+/// skipping, with the interface-stress coupling and density diffusion, and periodic.
+#[test]
+fn vector_lanes_are_bit_identical() {
+    if !jetcut::engine::lanes::avx2_available() {
+        eprintln!("no AVX2 on this CPU: both runs would take the scalar path");
+    }
+    let go = |job: &jetcut::engine::Job, lanes: bool| {
+        let mut job = job.clone();
+        job.numerics.vector_lanes = lanes;
+        let mut r = common::run(&job);
+        r.run.wall_time_s = 0.0;
+        r.run.setup_time_s = 0.0;
+        r.run.pair_evaluations_per_s = 0.0;
+        serde_json::to_string(&r).unwrap()
+    };
+    let mut jobs = vec![paper(885.0, 1.0, 4.2)];
+    let mut skip_off = paper(885.0, 1.0, 2.0);
+    skip_off.numerics.skip_quiescent = false;
+    jobs.push(skip_off);
+    let mut interface = paper(885.0, 1.0, 2.0);
+    interface.numerics.coupling = jetcut::engine::job::Coupling::InterfaceStress;
+    interface.numerics.density_diffusion_delta = 0.1;
+    jobs.push(interface);
+    // Periodic in x (the minimum-image separation in the vector distance test).
+    jobs.push(common::job(
+        SceneSpec::PlaneImpact(jetcut::engine::scene::PlaneImpact {
+            velocity_m_s: 885.0,
+            ..Default::default()
+        }),
+        Numerics::default(),
+        1.0,
+    ));
+    for job in &jobs {
+        assert!(
+            go(job, true) == go(job, false),
+            "results differ with vector lanes"
+        );
+    }
+}
+
 /// Skipping quiescent particles changes no bit of the result, only the work (paper case to
 /// 4.2 µs, where the jet's core and the rock ahead of the stress wave are at rest state).
 #[test]

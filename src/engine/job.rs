@@ -51,6 +51,11 @@ pub struct Numerics {
     /// reference density) with exactly the same velocity give each other exactly zero rates,
     /// so results are bit-identical; only the work changes. Default true.
     pub skip_quiescent: bool,
+    /// Evaluate the pair terms four pairs at a time in AVX2 vector lanes where the CPU has
+    /// AVX2 (x86-64); the terms are written once over the lane type and compute every pair
+    /// with the scalar path's operations, so results are bit-identical; only the speed
+    /// changes. Default true.
+    pub vector_lanes: bool,
     /// Steps between the periodic stability guards (domain, walls, interpenetration,
     /// clumping, energy growth; see `engine::guards`). Default 10.
     pub guard_every_steps: u64,
@@ -77,6 +82,7 @@ impl Default for Numerics {
             artificial_stress_exponent: 4,
             density_diffusion_delta: 0.0,
             skip_quiescent: true,
+            vector_lanes: true,
             guard_every_steps: 10,
             max_energy_growth: 0.05,
             max_flight_us: 1000.0,

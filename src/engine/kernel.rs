@@ -9,6 +9,7 @@
 //!
 //! Both integrate to one over the plane (checked by a unit test below).
 
+use super::lanes::{choose, Lanes};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -44,26 +45,28 @@ impl Kernel {
     /// `W(r, h)` given `1/h`; no division.
     #[inline]
     pub fn w_inv(self, r: f64, inv_h: f64) -> f64 {
+        self.w_lanes(r, inv_h)
+    }
+
+    /// [`Kernel::w_inv`] over lanes (one formula for the scalar and the vector path).
+    #[inline(always)]
+    pub fn w_lanes<L: Lanes>(self, r: L, inv_h: L) -> L {
         let q = r * inv_h;
-        let s = self.norm_h2() * inv_h * inv_h;
+        let s = L::splat(self.norm_h2()) * inv_h * inv_h;
+        let (one, two, zero) = (L::splat(1.0), L::splat(2.0), L::splat(0.0));
         match self {
-            Kernel::CubicSpline => {
-                if q < 1.0 {
-                    s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    s * 0.25 * t * t * t
-                } else {
-                    0.0
+            Kernel::CubicSpline => choose!(
+                L,
+                q.lt(one),
+                s * (one - L::splat(1.5) * q * q + L::splat(0.75) * q * q * q),
+                {
+                    let t = two - q;
+                    L::select(q.lt(two), s * L::splat(0.25) * t * t * t, zero)
                 }
-            }
+            ),
             Kernel::WendlandC2 => {
-                if q < 2.0 {
-                    let t = 1.0 - 0.5 * q;
-                    s * t * t * t * t * (2.0 * q + 1.0)
-                } else {
-                    0.0
-                }
+                let t = one - L::splat(0.5) * q;
+                L::select(q.lt(two), s * t * t * t * t * (two * q + one), zero)
             }
         }
     }
@@ -77,26 +80,32 @@ impl Kernel {
     /// `(dW/dr)/r` given `1/h`: one division (by r, outer cubic-spline branch only).
     #[inline]
     pub fn dw_over_r_inv(self, r: f64, inv_h: f64) -> f64 {
+        self.dw_over_r_lanes(r, inv_h)
+    }
+
+    /// [`Kernel::dw_over_r_inv`] over lanes.
+    #[inline(always)]
+    pub fn dw_over_r_lanes<L: Lanes>(self, r: L, inv_h: L) -> L {
         let q = r * inv_h;
-        let s = self.norm_h2() * inv_h * inv_h;
+        let s = L::splat(self.norm_h2()) * inv_h * inv_h;
+        let (one, two, zero) = (L::splat(1.0), L::splat(2.0), L::splat(0.0));
         match self {
-            Kernel::CubicSpline => {
-                if q < 1.0 {
-                    s * (-3.0 + 2.25 * q) * inv_h * inv_h
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    -s * 0.75 * t * t * inv_h / r
-                } else {
-                    0.0
+            Kernel::CubicSpline => choose!(
+                L,
+                q.lt(one),
+                s * (L::splat(-3.0) + L::splat(2.25) * q) * inv_h * inv_h,
+                {
+                    let t = two - q;
+                    choose!(L, q.lt(two), -s * L::splat(0.75) * t * t * inv_h / r, zero)
                 }
-            }
+            ),
             Kernel::WendlandC2 => {
-                if q < 2.0 {
-                    let t = 1.0 - 0.5 * q;
-                    -5.0 * s * t * t * t * inv_h * inv_h
-                } else {
-                    0.0
-                }
+                let t = one - L::splat(0.5) * q;
+                L::select(
+                    q.lt(two),
+                    L::splat(-5.0) * s * t * t * t * inv_h * inv_h,
+                    zero,
+                )
             }
         }
     }

@@ -10,6 +10,7 @@ pub mod estimate;
 pub mod guards;
 pub mod job;
 pub mod kernel;
+pub mod lanes;
 pub mod material;
 pub mod neighbours;
 pub mod oracle;
@@ -23,7 +24,7 @@ pub use job::{Job, JobResult};
 
 /// Version of the physics: part of every job's identity. Bump on any change that can alter
 /// results.
-pub const PHYSICS_VERSION: u32 = 5;
+pub const PHYSICS_VERSION: u32 = 6;
 
 /// Bad input: the field path and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

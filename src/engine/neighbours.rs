@@ -41,6 +41,20 @@ struct Level {
     /// `start[c]..start[c+1]` indexes `sorted` for cell c.
     start: Vec<u32>,
     sorted: Vec<u32>,
+    /// x, y and h of the particles of `sorted`, in its order: a cell row's candidates are
+    /// then contiguous in memory for the vector distance test.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    hs: Vec<f64>,
+}
+
+/// One run of candidates (a row of cells): their indices and their x, y and h.
+#[derive(Debug, Clone, Copy)]
+pub struct Run<'a> {
+    pub j: &'a [u32],
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub h: &'a [f64],
 }
 
 #[derive(Debug, Clone, Default)]
@@ -247,6 +261,23 @@ impl CellGrid {
                 *f += 1;
             }
         }
+        for l in &mut self.levels {
+            let m = l.sorted.len();
+            for v in [&mut l.xs, &mut l.ys, &mut l.hs] {
+                super::particles::resize_zeroed(v, m, 0.0);
+            }
+            (
+                l.xs.par_iter_mut(),
+                l.ys.par_iter_mut(),
+                l.hs.par_iter_mut(),
+            )
+                .into_par_iter()
+                .zip(l.sorted.par_iter())
+                .with_min_len(PAR_MIN)
+                .for_each(|((a, b, c), &i)| {
+                    (*a, *b, *c) = (x[i as usize], y[i as usize], h[i as usize])
+                });
+        }
         Ok(())
     }
 
@@ -275,6 +306,11 @@ impl CellGrid {
         self.periodic.is_some()
     }
 
+    /// The period in x, if periodic.
+    pub fn period(&self) -> Option<f64> {
+        self.periodic.map(|p| p.length)
+    }
+
     /// Minimum-image separation `x_i − x_j` in x.
     #[inline]
     pub fn dx(&self, xi: f64, xj: f64) -> f64 {
@@ -296,7 +332,7 @@ impl CellGrid {
     #[inline]
     pub fn for_each_candidate(&self, i: usize, x: &[f64], y: &[f64], mut f: impl FnMut(usize)) {
         for run in self.candidate_runs(i, x, y) {
-            for &j in run {
+            for &j in run.j {
                 f(j as usize);
             }
         }
@@ -387,10 +423,10 @@ impl<'a> CandidateRuns<'a> {
 }
 
 impl<'a> Iterator for CandidateRuns<'a> {
-    type Item = &'a [u32];
+    type Item = Run<'a>;
 
     #[inline(always)]
-    fn next(&mut self) -> Option<&'a [u32]> {
+    fn next(&mut self) -> Option<Run<'a>> {
         loop {
             if let Some(l) = self.level {
                 if self.row <= self.row_hi {
@@ -401,7 +437,13 @@ impl<'a> Iterator for CandidateRuns<'a> {
                     if self.col == self.ncols {
                         (self.col, self.row) = (0, self.row + 1);
                     }
-                    return Some(&l.sorted[k0 as usize..k1 as usize]);
+                    let k = k0 as usize..k1 as usize;
+                    return Some(Run {
+                        j: &l.sorted[k.clone()],
+                        x: &l.xs[k.clone()],
+                        y: &l.ys[k.clone()],
+                        h: &l.hs[k],
+                    });
                 }
                 self.level = None;
             }

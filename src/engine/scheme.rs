@@ -7,6 +7,7 @@
 use super::damage::{self, DamageModel, Stress};
 use super::job::{Coupling, Numerics};
 use super::kernel::Kernel;
+use super::lanes::{choose, Lanes};
 use super::material::Material;
 use super::neighbours::CellGrid;
 use super::particles::{resize_zeroed, Particles, Phase, Props, State};
@@ -18,7 +19,7 @@ use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
 use super::terms::velocity_gradient::VelocityGradient;
-use super::terms::{at, Acc, Derived, Fields, Pair, Term, TermSet};
+use super::terms::{at, Acc, Contrib, Derived, Fields, Pair, Term, TermSet};
 use rayon::prelude::*;
 
 type Terms = Vec<Term>;
@@ -56,6 +57,11 @@ pub struct Scheme {
     pub term_names: Vec<String>,
     /// Skip the pair loop of quiescent particles (bit-identical results).
     pub skip_quiescent: bool,
+    /// Evaluate pairs four at a time in AVX2 lanes where the CPU has them (bit-identical
+    /// results).
+    pub vector_lanes: bool,
+    /// Per phase of i: whether some phase of j has no terms towards it.
+    row_has_empty: [bool; Phase::COUNT],
 }
 
 impl Scheme {
@@ -156,9 +162,13 @@ impl Scheme {
                 _ => None,
             })
             .collect();
+        let sets = table.map(|row| row.map(|terms| TermSet::from_terms(&terms)));
+        let row_has_empty = std::array::from_fn(|a| sets[a].iter().any(TermSet::is_empty));
         Scheme {
             kernel: num.kernel,
-            sets: table.map(|row| row.map(|terms| TermSet::from_terms(&terms))),
+            sets,
+            row_has_empty,
+            vector_lanes: num.vector_lanes,
             artificial_stress: art,
             interface,
             damage,
@@ -366,6 +376,7 @@ impl Scheme {
         resize_zeroed(&mut out.ds, n, [0.0; 4]);
         let [gx, gy] = self.gravity;
         let periodic = grid.is_periodic();
+        let vector = self.vector_lanes && super::lanes::avx2_available();
         let (pairs, skipped) = (
             out.drho.par_iter_mut(),
             out.ax.par_iter_mut(),
@@ -382,11 +393,8 @@ impl Scheme {
             .map_init(
                 Within::default,
                 |buf, (i, (drho, ax, ay, de, ds, strain))| {
-                    let (acc, pairs, skipped) = if periodic {
-                        self.pair_loop(&fields, grid, &trivial, buf, i, |a, b| grid.dx(a, b))
-                    } else {
-                        self.pair_loop(&fields, grid, &trivial, buf, i, |a, b| a - b)
-                    };
+                    let (acc, pairs, skipped) =
+                        self.pair_loop_any(&fields, grid, &trivial, buf, i, periodic, vector);
                     *drho = acc.drho;
                     match props.phase[i] {
                         Phase::Wall => {
@@ -426,6 +434,101 @@ impl Scheme {
         out.pairs_skipped = skipped;
     }
 
+    /// [`Scheme::pair_loop`] compiled for the case at hand: open or periodic, and with AVX2
+    /// lanes when `vector` (set only where the CPU has AVX2) or one pair at a time.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn pair_loop_any(
+        &self,
+        f: &Fields,
+        grid: &CellGrid,
+        trivial: &[bool],
+        buf: &mut Within,
+        i: usize,
+        periodic: bool,
+        vector: bool,
+    ) -> (Acc, u64, u64) {
+        #[cfg(target_arch = "x86_64")]
+        if vector {
+            // SAFETY: `vector` is set only when the CPU has AVX2 (`lanes::avx2_available`).
+            return unsafe { self.pair_loop_avx2(f, grid, trivial, buf, i) };
+        }
+        let _ = vector;
+        if periodic {
+            self.pair_loop(f, grid, trivial, buf, i, |a, b| grid.dx(a, b))
+        } else {
+            self.pair_loop(f, grid, trivial, buf, i, |a, b| a - b)
+        }
+    }
+
+    /// [`Scheme::pair_loop`] with AVX2: the distance test four candidates at a time
+    /// ([`super::lanes::within_support`], the same buffer as the scalar test) and the terms
+    /// on four lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn pair_loop_avx2(
+        &self,
+        f: &Fields,
+        grid: &CellGrid,
+        trivial: &[bool],
+        buf: &mut Within,
+        i: usize,
+    ) -> (Acc, u64, u64) {
+        let (s, props) = (f.s, f.props);
+        let mut acc = Acc::default();
+        let mut count = (0u64, 0u64);
+        let quiet_i = !trivial.is_empty() && trivial[i];
+        let own = (s.x[i], s.y[i], props.h[i]);
+        let period = grid.period();
+        let mut nb = 0usize;
+        for run in grid.candidate_runs(i, &s.x, &s.y) {
+            let mut k = 0;
+            while k < run.j.len() {
+                // SAFETY: AVX2 is enabled here.
+                let (used, n) = unsafe {
+                    super::lanes::within_support(
+                        run,
+                        k,
+                        i as u32,
+                        own,
+                        period,
+                        (&mut buf.j, &mut buf.dx, &mut buf.dy, &mut buf.r2),
+                        nb,
+                    )
+                };
+                k += used;
+                nb = n;
+                if nb + 4 > CHUNK {
+                    self.eval_within_avx2(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    nb = 0;
+                }
+            }
+        }
+        self.eval_within_avx2(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+        (acc, count.0, count.1)
+    }
+
+    /// [`Scheme::eval_within`] on four AVX2 lanes, compiled apart (out of line) so that the
+    /// distance test's loop keeps its values in registers (inlined, they were spilled to the
+    /// stack around the vector code: 10 % slower).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn eval_within_avx2(
+        &self,
+        f: &Fields,
+        trivial: &[bool],
+        quiet_i: bool,
+        i: usize,
+        buf: &mut Within,
+        nb: usize,
+        acc: &mut Acc,
+        count: &mut (u64, u64),
+    ) {
+        self.eval_within::<super::lanes::F64x4>(f, trivial, quiet_i, i, buf, nb, acc, count);
+    }
+
     /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order;
     /// returns the sums, the pairs evaluated and the pairs skipped as exactly zero (`trivial`
     /// is empty when skipping is off).
@@ -433,12 +536,13 @@ impl Scheme {
     /// Two passes over each chunk of candidates: the distance test appends every candidate to
     /// a small buffer and advances its length only when the candidate is within the support
     /// (no branch on an outcome that is random half the time); the terms then run over the
-    /// buffer in the same order.
+    /// buffer in the same order, `L::LANES` pairs at a time.
     ///
     /// `dx_of(x_i, x_j)` is the x separation: the caller passes the periodic or the open one,
     /// so the distance test is compiled apart for each (4–6 % faster than checking per
     /// candidate, best of 6).
-    #[inline]
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn pair_loop(
         &self,
         f: &Fields,
@@ -455,84 +559,150 @@ impl Scheme {
         let quiet_i = !trivial.is_empty() && trivial[i];
         let mut nb = 0usize;
         for run in grid.candidate_runs(i, &s.x, &s.y) {
-            for &j in run {
-                let j = j as usize;
-                let dx = dx_of(xi, at(&s.x, j));
-                let dy = yi - at(&s.y, j);
+            for &j in run.j {
+                let dx = dx_of(xi, at(&s.x, j as usize));
+                let dy = yi - at(&s.y, j as usize);
                 let r2 = dx * dx + dy * dy;
-                let h = 0.5 * (hi + at(&props.h, j));
-                let rs = Kernel::SUPPORT * h;
-                buf.j[nb] = j as u32;
+                // The support radius 2 (h_i + h_j)/2, exactly h_i + h_j.
+                let rs = hi + at(&props.h, j as usize);
+                buf.j[nb] = j;
                 buf.dx[nb] = dx;
                 buf.dy[nb] = dy;
                 buf.r2[nb] = r2;
-                nb += (r2 < rs * rs) as usize;
+                nb += ((r2 < rs * rs) & (j as usize != i)) as usize;
                 if nb == CHUNK {
-                    self.eval_within(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    self.eval_within::<f64>(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
                     nb = 0;
                 }
             }
         }
-        self.eval_within(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+        self.eval_within::<f64>(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
         (acc, count.0, count.1)
     }
 
-    /// The terms acting on i from the first `nb` buffered neighbours, in order; `count` gets
-    /// the pairs evaluated and skipped.
+    /// The terms acting on i from the first `nb` buffered neighbours (i itself is not among
+    /// them), added to `acc` in order; `count` gets the pairs evaluated and skipped.
+    ///
+    /// Neighbours whose phase has no terms towards i's, and quiescent pairs, are dropped from
+    /// the buffer first (their contributions are exactly zero: leaving them out changes no
+    /// sum). The rest go `L::LANES` at a time through the vector path when they share a phase
+    /// and i's material, else one at a time through the same terms on `f64`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn eval_within(
+    fn eval_within<L: Lanes>(
         &self,
         f: &Fields,
         trivial: &[bool],
         quiet_i: bool,
         i: usize,
-        buf: &Within,
-        nb: usize,
+        buf: &mut Within,
+        mut nb: usize,
         acc: &mut Acc,
         count: &mut (u64, u64),
     ) {
-        let (s, props, d) = (f.s, f.props, f.d);
-        let kernel = self.kernel;
-        let row = &self.sets[props.phase[i].index()];
-        let (hi, inv_hi) = (props.h[i], d.inv_h[i]);
-        let (vxi, vyi) = (s.vx[i], s.vy[i]);
-        for k in 0..nb.min(CHUNK) {
-            let j = buf.j[k] as usize;
-            if j == i {
-                continue;
+        let (s, props) = (f.s, f.props);
+        let pi = props.phase[i].index();
+        let row = &self.sets[pi];
+        let nb_in = nb.min(CHUNK);
+        if quiet_i || self.row_has_empty[pi] {
+            let (vxi, vyi) = (s.vx[i], s.vy[i]);
+            let mut m = 0;
+            for k in 0..nb_in {
+                let j = buf.j[k] as usize;
+                if row[at(&props.phase, j).index()].is_empty() {
+                    continue;
+                }
+                if quiet_i && trivial[j] && at(&s.vx, j) == vxi && at(&s.vy, j) == vyi {
+                    count.1 += 1;
+                    continue;
+                }
+                buf.j[m] = buf.j[k];
+                buf.dx[m] = buf.dx[k];
+                buf.dy[m] = buf.dy[k];
+                buf.r2[m] = buf.r2[k];
+                m += 1;
             }
-            let terms = &row[at(&props.phase, j).index()];
-            if terms.is_empty() {
-                continue;
-            }
-            let (vxj, vyj) = (at(&s.vx, j), at(&s.vy, j));
-            if quiet_i && trivial[j] && vxj == vxi && vyj == vyi {
-                count.1 += 1;
-                continue;
-            }
-            let hj = at(&props.h, j);
-            let h = 0.5 * (hi + hj);
-            let inv_h = if hi == hj { inv_hi } else { 1.0 / h };
-            let (dx, dy) = (buf.dx[k], buf.dy[k]);
-            let r = buf.r2[k].sqrt();
-            let g = kernel.dw_over_r_inv(r, inv_h);
-            let pair = Pair {
-                i,
-                j,
-                dx,
-                dy,
-                r,
-                h,
-                inv_h,
-                gx: g * dx,
-                gy: g * dy,
-                vx: vxi - vxj,
-                vy: vyi - vyj,
-            };
-            count.0 += 1;
-            terms.eval(f, &pair, acc);
+            nb = m;
+        } else {
+            nb = nb_in;
         }
+        count.0 += nb as u64;
+        let mat_i = props.material[i];
+        let mut k = 0;
+        while k < nb {
+            let n = (nb - k).min(L::LANES);
+            if L::LANES > 1 {
+                let pj = at(&props.phase, buf.j[k] as usize);
+                let uniform = buf.j[k..k + n].iter().all(|&j| {
+                    at(&props.phase, j as usize) == pj && at(&props.material, j as usize) == mat_i
+                });
+                if uniform {
+                    // Lanes past n hold earlier candidates of this buffer (valid indices):
+                    // computed, never added.
+                    self.eval_pairs::<L>(f, &row[pj.index()], i, buf, k, L::mask(true), acc, n);
+                    k += n;
+                    continue;
+                }
+            }
+            for k in k..k + n {
+                let j = buf.j[k] as usize;
+                let same = at(&props.material, j) == mat_i;
+                self.eval_pairs::<f64>(
+                    f,
+                    &row[at(&props.phase, j).index()],
+                    i,
+                    buf,
+                    k,
+                    same,
+                    acc,
+                    1,
+                );
+            }
+            k += n;
+        }
+    }
+
+    /// The terms `set` acting on i from the buffered neighbours `k..k + L::LANES`, of which
+    /// the first `n` are added to `acc`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn eval_pairs<L: Lanes>(
+        &self,
+        f: &Fields,
+        set: &TermSet,
+        i: usize,
+        buf: &Within,
+        k: usize,
+        same_material: L::Mask,
+        acc: &mut Acc,
+        n: usize,
+    ) {
+        let (s, props, d) = (f.s, f.props, f.d);
+        let j = L::load_idx(&buf.j, k);
+        let (dx, dy) = (L::load(&buf.dx, k), L::load(&buf.dy, k));
+        let hi = L::splat(props.h[i]);
+        let hj = L::gather(&props.h, j);
+        let h = L::splat(0.5) * (hi + hj);
+        let inv_h = choose!(L, hi.eq(hj), L::splat(d.inv_h[i]), L::splat(1.0) / h);
+        let r = L::load(&buf.r2, k).sqrt();
+        let g = self.kernel.dw_over_r_lanes(r, inv_h);
+        let pair = Pair {
+            i,
+            j,
+            dx,
+            dy,
+            r,
+            h,
+            inv_h,
+            gx: g * dx,
+            gy: g * dy,
+            vx: L::splat(s.vx[i]) - L::gather(&s.vx, j),
+            vy: L::splat(s.vy[i]) - L::gather(&s.vy, j),
+            same_material,
+        };
+        let mut c = Contrib::empty();
+        set.eval(f, &pair, &mut c);
+        c.add_to(acc, n);
     }
 }
 

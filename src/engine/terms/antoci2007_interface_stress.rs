@@ -16,7 +16,7 @@
 //! (`m_a m_b` times the same bracket), which the paper leaves unstated: this keeps
 //! Newton's third law and exact momentum conservation.
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{at, Contrib, Fields, Lanes, Pair, PairTerm};
 use crate::engine::particles::Phase;
 
 #[derive(Debug, Clone)]
@@ -27,20 +27,24 @@ impl PairTerm for InterfaceStress {
         "antoci2007_interface_stress"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let (i, j) = (p.i, p.j);
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        // (solid, fluid) whichever way round the pair is.
-        let (a, b) = if at(&f.props.phase, i) == Phase::Solid {
-            (i, j)
+        let k = p.of_j(&f.props.mass) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+        // (solid a, fluid b) whichever way round the pair is.
+        let (txx, tyy, txy) = if at(&f.props.phase, p.i) == Phase::Solid {
+            (
+                p.of_i(&d.sxx) + p.of_j(&d.gxx),
+                p.of_i(&d.syy) + p.of_j(&d.gyy),
+                p.of_i(&d.sxy) + p.of_j(&d.gxy),
+            )
         } else {
-            (j, i)
+            (
+                p.of_j(&d.sxx) + p.of_i(&d.gxx),
+                p.of_j(&d.syy) + p.of_i(&d.gyy),
+                p.of_j(&d.sxy) + p.of_i(&d.gxy),
+            )
         };
-        let k = at(&f.props.mass, j) / (at(&f.s.rho, i) * at(&f.s.rho, j));
-        let txx = at(&d.sxx, a) + at(&d.gxx, b);
-        let tyy = at(&d.syy, a) + at(&d.gyy, b);
-        let txy = at(&d.sxy, a) + at(&d.gxy, b);
-        acc.ax += k * (txx * p.gx + txy * p.gy);
-        acc.ay += k * (txy * p.gx + tyy * p.gy);
+        c.ax = c.ax + k * (txx * p.gx + txy * p.gy);
+        c.ay = c.ay + k * (txy * p.gx + tyy * p.gy);
     }
 }

@@ -9,7 +9,8 @@
 //! of every pair equals the compression energy it stores (`De/Dt = (p/ρ²) Dρ/Dt`): total
 //! energy is conserved by the semi-discrete equations.
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{Contrib, Fields, Lanes, Pair, PairTerm};
+use crate::engine::lanes::choose;
 
 #[derive(Debug, Clone)]
 pub struct Continuity;
@@ -19,13 +20,14 @@ impl PairTerm for Continuity {
         "continuity"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let mj = at(&f.props.mass, p.j);
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let vdw = p.vx * p.gx + p.vy * p.gy;
-        if at(&f.props.material, p.i) == at(&f.props.material, p.j) {
-            acc.drho += mj * vdw;
-        } else {
-            acc.drho += at(&f.s.rho, p.i) * at(&f.d.vol, p.j) * vdw;
-        }
+        c.drho = c.drho
+            + choose!(
+                L,
+                p.same_material,
+                p.of_j(&f.props.mass) * vdw,
+                p.of_i(&f.s.rho) * p.of_j(&f.d.vol) * vdw
+            );
     }
 }

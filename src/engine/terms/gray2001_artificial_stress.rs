@@ -7,7 +7,8 @@
 //! Solid–solid pairs only. Its work `−½ Σ_j m_j f_ij^n v_ij·(R_i + R_j)·∇_i W_ij` enters the
 //! particle's internal energy, as the viscous heating does.
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
+use crate::engine::lanes::choose;
 
 #[derive(Debug, Clone)]
 pub struct ArtificialStress {
@@ -39,36 +40,35 @@ impl PairTerm for ArtificialStress {
         "gray2001_artificial_stress"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let (i, j) = (p.i, p.j);
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        let rxx = at(&d.rxx, i) + at(&d.rxx, j);
-        let ryy = at(&d.ryy, i) + at(&d.ryy, j);
-        let rxy = at(&d.rxy, i) + at(&d.rxy, j);
-        if rxx == 0.0 && ryy == 0.0 && rxy == 0.0 {
+        let zero = L::splat(0.0);
+        let rxx = p.of_i(&d.rxx) + p.of_j(&d.rxx);
+        let ryy = p.of_i(&d.ryy) + p.of_j(&d.ryy);
+        let rxy = p.of_i(&d.rxy) + p.of_j(&d.rxy);
+        // Lanes with R_i + R_j = 0 add zero (a no-op on the sums).
+        let active = rxx.eq(zero).and(ryy.eq(zero)).and(rxy.eq(zero)).flip();
+        if active.none() {
             return;
         }
-        let (si, sj) = (at(&f.props.spacing, i), at(&f.props.spacing, j));
-        let inv_w_dp = if si == sj && at(&f.props.h, i) == at(&f.props.h, j) {
-            at(&d.inv_w_dp, i)
-        } else {
-            1.0 / f.kernel.w_inv(0.5 * (si + sj), p.inv_h)
-        };
-        let fij = f.kernel.w_inv(p.r, p.inv_h) * inv_w_dp;
-        let fn_ = if self.exponent == 4 {
-            let f2 = fij * fij;
-            f2 * f2
-        } else {
-            fij.powi(self.exponent)
-        };
-        let mj = at(&f.props.mass, j);
-        let fx = mj * fn_ * (rxx * p.gx + rxy * p.gy);
-        let fy = mj * fn_ * (rxy * p.gx + ryy * p.gy);
-        acc.ax += fx;
-        acc.ay += fy;
+        let (si, sj) = (p.of_i(&f.props.spacing), p.of_j(&f.props.spacing));
+        let own = si.eq(sj).and(p.of_i(&f.props.h).eq(p.of_j(&f.props.h)));
+        let inv_w_dp = choose!(
+            L,
+            own,
+            p.of_i(&d.inv_w_dp),
+            L::splat(1.0) / f.kernel.w_lanes(L::splat(0.5) * (si + sj), p.inv_h)
+        );
+        let fij = f.kernel.w_lanes(p.r, p.inv_h) * inv_w_dp;
+        let fn_ = fij.powi(self.exponent.unsigned_abs());
+        let mj = p.of_j(&f.props.mass);
+        let fx = L::select(active, mj * fn_ * (rxx * p.gx + rxy * p.gy), zero);
+        let fy = L::select(active, mj * fn_ * (rxy * p.gx + ryy * p.gy), zero);
+        c.ax = c.ax + fx;
+        c.ay = c.ay + fy;
         // The pair's work is booked as internal energy, half to each side, so the energy
         // budget closes: the artificial stress is part of the numerical stress.
-        acc.heat -= 0.5 * (p.vx * fx + p.vy * fy);
+        c.heat = c.heat - L::splat(0.5) * (p.vx * fx + p.vy * fy);
     }
 }
 

@@ -12,6 +12,7 @@ pub mod monaghan1992_viscosity;
 pub mod velocity_gradient;
 
 use super::kernel::Kernel;
+pub use super::lanes::{Lanes, Mask};
 use super::particles::{Props, State};
 
 /// Per-particle values derived from the state before the pair loop.
@@ -135,24 +136,40 @@ impl<'a> Fields<'a> {
     }
 }
 
-/// Geometry of one interacting pair (i, j), computed once and shared by all terms.
-#[derive(Debug, Clone, Copy)]
-pub struct Pair {
+/// Geometry of interacting pairs (i, j): one pair, or one per lane of `L`, all of the same i;
+/// computed once and shared by all terms.
+#[derive(Clone, Copy)]
+pub struct Pair<L: Lanes> {
     pub i: usize,
-    pub j: usize,
+    pub j: L::Idx,
     /// `x_i − x_j` (minimum image).
-    pub dx: f64,
-    pub dy: f64,
-    pub r: f64,
+    pub dx: L,
+    pub dy: L,
+    pub r: L,
     /// Pair-averaged smoothing length `(h_i + h_j)/2` and its inverse.
-    pub h: f64,
-    pub inv_h: f64,
+    pub h: L,
+    pub inv_h: L,
     /// `∇_i W_ij`.
-    pub gx: f64,
-    pub gy: f64,
+    pub gx: L,
+    pub gy: L,
     /// `v_i − v_j`.
-    pub vx: f64,
-    pub vy: f64,
+    pub vx: L,
+    pub vy: L,
+    /// Whether j is of i's material.
+    pub same_material: L::Mask,
+}
+
+impl<L: Lanes> Pair<L> {
+    /// A per-particle value of i, in every lane.
+    #[inline(always)]
+    pub fn of_i(&self, v: &[f64]) -> L {
+        L::splat(at(v, self.i))
+    }
+    /// A per-particle value of each lane's j.
+    #[inline(always)]
+    pub fn of_j(&self, v: &[f64]) -> L {
+        L::gather(v, self.j)
+    }
 }
 
 /// Accumulated rates of particle i from its pairs.
@@ -167,10 +184,55 @@ pub struct Acc {
     pub l: [f64; 4],
 }
 
+/// What the terms give particle i from one pair (per lane): the terms add into it, and the
+/// pair loop adds it to i's [`Acc`] pair by pair in neighbour order, in the scalar and the
+/// vector path alike.
+#[derive(Clone, Copy)]
+pub struct Contrib<L: Lanes> {
+    pub drho: L,
+    pub ax: L,
+    pub ay: L,
+    pub heat: L,
+    pub l: [L; 4],
+}
+
+impl<L: Lanes> Contrib<L> {
+    /// All −0, the additive identity (`−0 + x = x` for every x, so the first term's value is
+    /// taken as it is; a component no term writes adds nothing).
+    #[inline(always)]
+    pub fn empty() -> Self {
+        let z = L::splat(-0.0);
+        Contrib {
+            drho: z,
+            ax: z,
+            ay: z,
+            heat: z,
+            l: [z; 4],
+        }
+    }
+
+    /// Add the first `n` lanes to `acc`, lane by lane.
+    #[inline(always)]
+    pub fn add_to(&self, acc: &mut Acc, n: usize) {
+        for k in 0..n {
+            acc.drho += self.drho.lane(k);
+            acc.ax += self.ax.lane(k);
+            acc.ay += self.ay.lane(k);
+            acc.heat += self.heat.lane(k);
+            for (a, c) in acc.l.iter_mut().zip(&self.l) {
+                *a += c.lane(k);
+            }
+        }
+    }
+}
+
 /// A term acting on particle i from neighbour j.
 pub trait PairTerm: Send + Sync {
     fn name(&self) -> &'static str;
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc);
+    /// Add this term's part of the pair's rates to `c`, per lane.
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>)
+    where
+        Self: Sized;
 }
 
 /// The pair terms the scheme assembles per phase combination (names for the run record; the
@@ -260,7 +322,7 @@ impl TermSet {
     }
 
     #[inline(always)]
-    pub fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
+    pub fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, acc: &mut Contrib<L>) {
         if let Some(t) = &self.continuity {
             t.eval(f, p, acc);
         }

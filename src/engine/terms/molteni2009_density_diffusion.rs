@@ -7,7 +7,7 @@
 //! fluid material (antisymmetric in i, j with the volume weights), so mass is untouched.
 //! Without gravity the hydrostatic correction of Antuono et al. (2010) is not needed.
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{at, Contrib, Fields, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct DensityDiffusion {
@@ -22,14 +22,16 @@ impl PairTerm for DensityDiffusion {
         "molteni2009_density_diffusion"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let mi = at(&f.props.material, p.i);
-        if mi != at(&f.props.material, p.j) {
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
+        // Between neighbours of one material only.
+        if p.same_material.none() {
             return;
         }
-        let (ri, rj) = (at(&f.s.rho, p.i), at(&f.s.rho, p.j));
+        let (ri, rj) = (p.of_i(&f.s.rho), p.of_j(&f.s.rho));
         let xdw = -(p.dx * p.gx + p.dy * p.gy);
-        let psi = 2.0 * (rj - ri) * xdw / (p.r * p.r + 0.01 * p.h * p.h);
-        acc.drho += self.delta * p.h * self.c0[mi as usize] * psi * at(&f.d.vol, p.j);
+        let psi = L::splat(2.0) * (rj - ri) * xdw / (p.r * p.r + L::splat(0.01) * p.h * p.h);
+        let c0 = self.c0[at(&f.props.material, p.i) as usize];
+        let v = L::splat(self.delta) * p.h * L::splat(c0) * psi * p.of_j(&f.d.vol);
+        c.drho = c.drho + L::select(p.same_material, v, L::splat(0.0));
     }
 }

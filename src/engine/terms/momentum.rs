@@ -8,7 +8,7 @@
 //! every pair in `monolithic` coupling; with `interface_stress` the fluid–solid pairs use
 //! [`super::antoci2007_interface_stress`] instead.
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct StressDivergence;
@@ -18,20 +18,22 @@ impl PairTerm for StressDivergence {
         "stress_divergence"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
-        let (i, j) = (p.i, p.j);
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        let mj = at(&f.props.mass, j);
-        let (ai, aj) = if at(&f.props.material, i) == at(&f.props.material, j) {
-            (at(&d.inv_rho2, i), at(&d.inv_rho2, j))
+        let (ai, aj) = if p.same_material.all() {
+            (p.of_i(&d.inv_rho2), p.of_j(&d.inv_rho2))
         } else {
-            let a = 1.0 / (at(&f.s.rho, i) * at(&f.s.rho, j));
-            (a, a)
+            let a = L::splat(1.0) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+            (
+                L::select(p.same_material, p.of_i(&d.inv_rho2), a),
+                L::select(p.same_material, p.of_j(&d.inv_rho2), a),
+            )
         };
-        let txx = at(&d.sxx, i) * ai + at(&d.sxx, j) * aj;
-        let tyy = at(&d.syy, i) * ai + at(&d.syy, j) * aj;
-        let txy = at(&d.sxy, i) * ai + at(&d.sxy, j) * aj;
-        acc.ax += mj * (txx * p.gx + txy * p.gy);
-        acc.ay += mj * (txy * p.gx + tyy * p.gy);
+        let txx = p.of_i(&d.sxx) * ai + p.of_j(&d.sxx) * aj;
+        let tyy = p.of_i(&d.syy) * ai + p.of_j(&d.syy) * aj;
+        let txy = p.of_i(&d.sxy) * ai + p.of_j(&d.sxy) * aj;
+        let mj = p.of_j(&f.props.mass);
+        c.ax = c.ax + mj * (txx * p.gx + txy * p.gy);
+        c.ay = c.ay + mj * (txy * p.gx + tyy * p.gy);
     }
 }

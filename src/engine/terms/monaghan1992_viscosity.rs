@@ -8,7 +8,7 @@
 //! (The paper writes `+Π δ` inside eq. 7; with Π ≥ 0 for approaching pairs the dissipative
 //! sign is the one used here.)
 
-use super::{at, Acc, Fields, Pair, PairTerm};
+use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct MonaghanViscosity {
@@ -23,21 +23,24 @@ impl PairTerm for MonaghanViscosity {
         "monaghan_viscosity"
     }
     #[inline(always)]
-    fn eval(&self, f: &Fields, p: &Pair, acc: &mut Acc) {
+    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let vr = p.vx * p.dx + p.vy * p.dy;
-        if vr >= 0.0 {
+        let approaching = vr.lt(L::splat(0.0));
+        if approaching.none() {
             return;
         }
-        let (i, j) = (p.i, p.j);
         // φ = h v·r/D with D = r² + η²h²; Π = (−α c̄ φ + β φ²)/ρ̄, in one division.
-        let den = p.r * p.r + self.eta2 * p.h * p.h;
+        let den = p.r * p.r + L::splat(self.eta2) * p.h * p.h;
         let hv = p.h * vr;
-        let c = 0.5 * (at(&f.d.c, i) + at(&f.d.c, j));
-        let rho = 0.5 * (at(&f.s.rho, i) + at(&f.s.rho, j));
-        let pi = (-self.alpha * c * hv * den + self.beta * hv * hv) / (den * den * rho);
-        let mj = at(&f.props.mass, j);
-        acc.ax -= mj * pi * p.gx;
-        acc.ay -= mj * pi * p.gy;
-        acc.heat += 0.5 * mj * pi * (p.vx * p.gx + p.vy * p.gy);
+        let cbar = L::splat(0.5) * (p.of_i(&f.d.c) + p.of_j(&f.d.c));
+        let rho = L::splat(0.5) * (p.of_i(&f.s.rho) + p.of_j(&f.s.rho));
+        let pi = (L::splat(-self.alpha) * cbar * hv * den + L::splat(self.beta) * hv * hv)
+            / (den * den * rho);
+        // Receding lanes add zero (a no-op on the sums).
+        let pi = L::select(approaching, pi, L::splat(0.0));
+        let mj = p.of_j(&f.props.mass);
+        c.ax = c.ax - mj * pi * p.gx;
+        c.ay = c.ay - mj * pi * p.gy;
+        c.heat = c.heat + L::splat(0.5) * mj * pi * (p.vx * p.gx + p.vy * p.gy);
     }
 }
