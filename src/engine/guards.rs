@@ -159,20 +159,21 @@ impl Guards {
                 }
                 let dx = grid.dx(s.x[i], s.x[j]);
                 let dy = s.y[i] - s.y[j];
-                let r = (dx * dx + dy * dy).sqrt();
+                // Squared distances: the square root only for a hit's message.
+                let r2 = dx * dx + dy * dy;
                 let (fi, fj) = (p.phase[i], p.phase[j]);
                 if fi != fj {
                     let lim = PENETRATION * 0.5 * (p.spacing[i] + p.spacing[j]);
-                    if r < lim {
-                        hit = Some(("interpenetration", j, r / lim * PENETRATION));
+                    if r2 < lim * lim {
+                        hit = Some(("interpenetration", j, r2.sqrt() / lim * PENETRATION));
                     }
                 } else if fi == Phase::Solid
                     && p.body[i] == p.body[j]
                     && parts.damage[i] < 1.0
                     && parts.damage[j] < 1.0
-                    && r < CLUMPING * p.spacing[i]
+                    && r2 < (CLUMPING * p.spacing[i]).powi(2)
                 {
-                    hit = Some(("tensile_clumping", j, r / p.spacing[i]));
+                    hit = Some(("tensile_clumping", j, r2.sqrt() / p.spacing[i]));
                 }
             });
             hit.map(|(g, j, f)| (i, g, j, f))
@@ -185,6 +186,11 @@ impl Guards {
                 format!("particles {i} and {j} are {f:.3} spacings apart"),
             ));
         }
+        self.check_energy(energy_growth, t)
+    }
+
+    /// The energy check alone (for a state whose positions were just checked).
+    pub fn check_energy(&self, energy_growth: f64, t: f64) -> Result<(), EngineError> {
         if energy_growth > self.max_energy_growth {
             return Err(unstable(
                 "energy_growth",

@@ -195,31 +195,38 @@ impl Scheme {
             d.inv_rho2.par_iter_mut(),
             d.vol.par_iter_mut(),
             d.inv_h.par_iter_mut(),
+            d.txx.par_iter_mut(),
+            d.tyy.par_iter_mut(),
+            d.txy.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (dp, dc, dsxx, dsyy, dsxy, dkeep, dir2, dvol, dih))| {
-                let m = &self.materials[props.material[i] as usize];
-                let (p, c) = m.pressure_and_sound_speed(s.rho[i], s.e[i]);
-                *dc = c;
-                *dir2 = 1.0 / (s.rho[i] * s.rho[i]);
-                *dvol = props.mass[i] / s.rho[i];
-                *dih = 1.0 / props.h[i];
-                if props.phase[i] == Phase::Solid {
-                    let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
-                    *dp = p_eff;
-                    *dkeep = keep;
-                    *dsxx = -p_eff + keep * s.sxx[i];
-                    *dsyy = -p_eff + keep * s.syy[i];
-                    *dsxy = keep * s.sxy[i];
-                } else {
-                    *dp = p;
-                    *dkeep = 1.0;
-                    *dsxx = -p;
-                    *dsyy = -p;
-                    *dsxy = 0.0;
-                }
-            });
+            .for_each(
+                |(i, (dp, dc, dsxx, dsyy, dsxy, dkeep, dir2, dvol, dih, txx, tyy, txy))| {
+                    let m = &self.materials[props.material[i] as usize];
+                    let (p, c) = m.pressure_and_sound_speed(s.rho[i], s.e[i]);
+                    *dc = c;
+                    *dir2 = 1.0 / (s.rho[i] * s.rho[i]);
+                    *dvol = props.mass[i] / s.rho[i];
+                    *dih = 1.0 / props.h[i];
+                    if props.phase[i] == Phase::Solid {
+                        let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
+                        *dp = p_eff;
+                        *dkeep = keep;
+                        *dsxx = -p_eff + keep * s.sxx[i];
+                        *dsyy = -p_eff + keep * s.syy[i];
+                        *dsxy = keep * s.sxy[i];
+                    } else {
+                        *dp = p;
+                        *dkeep = 1.0;
+                        *dsxx = -p;
+                        *dsyy = -p;
+                        *dsxy = 0.0;
+                    }
+                    (*txx, *tyy, *txy) = (*dsxx * *dir2, *dsyy * *dir2, *dsxy * *dir2);
+                },
+            );
+
         if let Some(a) = &self.artificial_stress {
             let kernel = self.kernel;
             let (sxx, syy, sxy) = (&d.sxx, &d.syy, &d.sxy);
@@ -698,6 +705,8 @@ impl Scheme {
             gy: g * dy,
             vx: L::splat(s.vx[i]) - L::gather(&s.vx, j),
             vy: L::splat(s.vy[i]) - L::gather(&s.vy, j),
+            mj: L::gather(&props.mass, j),
+            hj,
             same_material,
         };
         let mut c = Contrib::empty();

@@ -323,8 +323,14 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
                 monitor.measure(&parts, &derived, &rates, t - tc);
                 if t - tc >= end {
                     // The last state is checked too: a short blow-up between two periodic
-                    // checks must not end as a result.
-                    guards.check(&parts, &grid, monitor.energy_growth(), t)?;
+                    // checks must not end as a result. If the periodic check has just seen
+                    // these positions (damage since then only removes clumping candidates),
+                    // only the energy is new.
+                    if steps > 0 && steps.is_multiple_of(num.guard_every_steps) {
+                        guards.check_energy(monitor.energy_growth(), t)?;
+                    } else {
+                        guards.check(&parts, &grid, monitor.energy_growth(), t)?;
+                    }
                     break;
                 }
             }

@@ -29,7 +29,7 @@ impl PairTerm for InterfaceStress {
     #[inline(always)]
     fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        let k = p.of_j(&f.props.mass) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+        let k = p.mj / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
         // (solid a, fluid b) whichever way round the pair is.
         let (txx, tyy, txy) = if at(&f.props.phase, p.i) == Phase::Solid {
             (

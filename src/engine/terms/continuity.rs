@@ -26,7 +26,7 @@ impl PairTerm for Continuity {
             + choose!(
                 L,
                 p.same_material,
-                p.of_j(&f.props.mass) * vdw,
+                p.mj * vdw,
                 p.of_i(&f.s.rho) * p.of_j(&f.d.vol) * vdw
             );
     }

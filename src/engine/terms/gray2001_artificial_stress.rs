@@ -17,21 +17,32 @@ pub struct ArtificialStress {
 }
 
 impl ArtificialStress {
-    /// R of one particle from its in-plane stress and density.
+    /// R of one particle from its in-plane stress and density. The principal stresses are
+    /// `s₁,₂ = (σxx + σyy)/2 ± √(((σxx − σyy)/2)² + σxy²)` and the projector on the first
+    /// principal direction is `½ [[1 + cos 2θ, sin 2θ], [sin 2θ, 1 − cos 2θ]]` with
+    /// `cos 2θ = (σxx − σyy)/(2 rad)`, `sin 2θ = σxy/rad` (no trigonometric calls).
     #[inline]
     pub fn tensor(&self, sxx: f64, syy: f64, sxy: f64, rho: f64) -> (f64, f64, f64) {
-        let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-        let (s, c) = theta.sin_cos();
-        let s1 = c * c * sxx + 2.0 * c * s * sxy + s * s * syy;
-        let s2 = s * s * sxx - 2.0 * c * s * sxy + c * c * syy;
+        let mean = 0.5 * (sxx + syy);
+        let half = 0.5 * (sxx - syy);
+        let rad = (half * half + sxy * sxy).sqrt();
+        let (s1, s2) = (mean + rad, mean - rad);
+        if s1 <= 0.0 {
+            // Both principal stresses compressive: nothing to counter.
+            return (0.0, 0.0, 0.0);
+        }
         let k = -self.epsilon / (rho * rho);
-        let r1 = if s1 > 0.0 { k * s1 } else { 0.0 };
+        let r1 = k * s1;
         let r2 = if s2 > 0.0 { k * s2 } else { 0.0 };
-        (
-            c * c * r1 + s * s * r2,
-            s * s * r1 + c * c * r2,
-            c * s * (r1 - r2),
-        )
+        if rad == 0.0 {
+            return (r1, r1, 0.0);
+        }
+        let (cc, ss, cs) = (
+            0.5 * (1.0 + half / rad),
+            0.5 * (1.0 - half / rad),
+            0.5 * sxy / rad,
+        );
+        (cc * r1 + ss * r2, ss * r1 + cc * r2, cs * (r1 - r2))
     }
 }
 
@@ -52,7 +63,7 @@ impl PairTerm for ArtificialStress {
             return;
         }
         let (si, sj) = (p.of_i(&f.props.spacing), p.of_j(&f.props.spacing));
-        let own = si.eq(sj).and(p.of_i(&f.props.h).eq(p.of_j(&f.props.h)));
+        let own = si.eq(sj).and(p.of_i(&f.props.h).eq(p.hj));
         let inv_w_dp = choose!(
             L,
             own,
@@ -61,7 +72,7 @@ impl PairTerm for ArtificialStress {
         );
         let fij = f.kernel.w_lanes(p.r, p.inv_h) * inv_w_dp;
         let fn_ = fij.powi(self.exponent.unsigned_abs());
-        let mj = p.of_j(&f.props.mass);
+        let mj = p.mj;
         let fx = L::select(active, mj * fn_ * (rxx * p.gx + rxy * p.gy), zero);
         let fy = L::select(active, mj * fn_ * (rxy * p.gx + ryy * p.gy), zero);
         c.ax = c.ax + fx;

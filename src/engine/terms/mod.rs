@@ -38,6 +38,10 @@ pub struct Derived {
     pub keep: Vec<f64>,
     /// `1/ρ²` and the particle volume `m/ρ`, so pair terms need no division for them.
     pub inv_rho2: Vec<f64>,
+    /// σ/ρ² (the stress divergence within one material).
+    pub txx: Vec<f64>,
+    pub tyy: Vec<f64>,
+    pub txy: Vec<f64>,
     pub vol: Vec<f64>,
     /// `1/h` and, with artificial stress, `1/W(Δp, h)` of the particle's own spacing.
     pub inv_h: Vec<f64>,
@@ -60,6 +64,9 @@ impl Derived {
             &mut self.gxy,
             &mut self.keep,
             &mut self.inv_rho2,
+            &mut self.txx,
+            &mut self.tyy,
+            &mut self.txy,
             &mut self.vol,
             &mut self.inv_h,
             &mut self.inv_w_dp,
@@ -119,6 +126,9 @@ impl<'a> Fields<'a> {
             d.gyy.len(),
             d.gxy.len(),
             d.inv_rho2.len(),
+            d.txx.len(),
+            d.tyy.len(),
+            d.txy.len(),
             d.vol.len(),
             d.inv_h.len(),
             d.inv_w_dp.len(),
@@ -155,6 +165,9 @@ pub struct Pair<L: Lanes> {
     /// `v_i − v_j`.
     pub vx: L,
     pub vy: L,
+    /// Mass and smoothing length of j (read once for all terms).
+    pub mj: L,
+    pub hj: L,
     /// Whether j is of i's material.
     pub same_material: L::Mask,
 }

@@ -20,19 +20,35 @@ impl PairTerm for StressDivergence {
     #[inline(always)]
     fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        let (ai, aj) = if p.same_material.all() {
-            (p.of_i(&d.inv_rho2), p.of_j(&d.inv_rho2))
-        } else {
-            let a = L::splat(1.0) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+        // Within one material σ/ρ² is a per-particle value.
+        let same = || {
             (
-                L::select(p.same_material, p.of_i(&d.inv_rho2), a),
-                L::select(p.same_material, p.of_j(&d.inv_rho2), a),
+                p.of_i(&d.txx) + p.of_j(&d.txx),
+                p.of_i(&d.tyy) + p.of_j(&d.tyy),
+                p.of_i(&d.txy) + p.of_j(&d.txy),
             )
         };
-        let txx = p.of_i(&d.sxx) * ai + p.of_j(&d.sxx) * aj;
-        let tyy = p.of_i(&d.syy) * ai + p.of_j(&d.syy) * aj;
-        let txy = p.of_i(&d.sxy) * ai + p.of_j(&d.sxy) * aj;
-        let mj = p.of_j(&f.props.mass);
+        let (txx, tyy, txy) = if p.same_material.all() {
+            same()
+        } else {
+            let a = L::splat(1.0) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+            let across = (
+                p.of_i(&d.sxx) * a + p.of_j(&d.sxx) * a,
+                p.of_i(&d.syy) * a + p.of_j(&d.syy) * a,
+                p.of_i(&d.sxy) * a + p.of_j(&d.sxy) * a,
+            );
+            if p.same_material.none() {
+                across
+            } else {
+                let w = same();
+                (
+                    L::select(p.same_material, w.0, across.0),
+                    L::select(p.same_material, w.1, across.1),
+                    L::select(p.same_material, w.2, across.2),
+                )
+            }
+        };
+        let mj = p.mj;
         c.ax = c.ax + mj * (txx * p.gx + txy * p.gy);
         c.ay = c.ay + mj * (txy * p.gx + tyy * p.gy);
     }

@@ -38,7 +38,7 @@ impl PairTerm for MonaghanViscosity {
             / (den * den * rho);
         // Receding lanes add zero (a no-op on the sums).
         let pi = L::select(approaching, pi, L::splat(0.0));
-        let mj = p.of_j(&f.props.mass);
+        let mj = p.mj;
         c.ax = c.ax - mj * pi * p.gx;
         c.ay = c.ay - mj * pi * p.gy;
         c.heat = c.heat + L::splat(0.5) * mj * pi * (p.vx * p.gx + p.vy * p.gy);
