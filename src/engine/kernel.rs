@@ -9,7 +9,7 @@
 //!
 //! Both integrate to one over the plane (checked by a unit test below).
 
-use super::lanes::{choose, Lanes};
+use super::lanes::{pick, Lanes};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -55,7 +55,7 @@ impl Kernel {
         let s = L::splat(self.norm_h2()) * inv_h * inv_h;
         let (one, two, zero) = (L::splat(1.0), L::splat(2.0), L::splat(0.0));
         match self {
-            Kernel::CubicSpline => choose!(
+            Kernel::CubicSpline => pick!(
                 L,
                 q.lt(one),
                 s * (one - L::splat(1.5) * q * q + L::splat(0.75) * q * q * q),
@@ -90,13 +90,13 @@ impl Kernel {
         let s = L::splat(self.norm_h2()) * inv_h * inv_h;
         let (one, two, zero) = (L::splat(1.0), L::splat(2.0), L::splat(0.0));
         match self {
-            Kernel::CubicSpline => choose!(
+            Kernel::CubicSpline => pick!(
                 L,
                 q.lt(one),
                 s * (L::splat(-3.0) + L::splat(2.25) * q) * inv_h * inv_h,
                 {
                     let t = two - q;
-                    choose!(L, q.lt(two), -s * L::splat(0.75) * t * t * inv_h / r, zero)
+                    pick!(L, q.lt(two), -s * L::splat(0.75) * t * t * inv_h / r, zero)
                 }
             ),
             Kernel::WendlandC2 => {

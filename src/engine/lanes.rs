@@ -28,6 +28,20 @@ macro_rules! choose {
 }
 pub(crate) use choose;
 
+/// `pick!(L, m, a, b)`: like [`choose!`], but on vector lanes it always evaluates both sides
+/// and blends, without testing the mask: for cheap sides whose mask varies from group to group
+/// (the kernel's inner and outer branch), where the test would be mispredicted.
+macro_rules! pick {
+    ($L:ty, $m:expr, $a:expr, $b:expr) => {{
+        if <$L as $crate::engine::lanes::Lanes>::LANES == 1 {
+            $crate::engine::lanes::choose!($L, $m, $a, $b)
+        } else {
+            <$L as $crate::engine::lanes::Lanes>::select($m, $a, $b)
+        }
+    }};
+}
+pub(crate) use pick;
+
 /// A per-lane condition.
 pub trait Mask: Copy {
     fn all(self) -> bool;
