@@ -319,11 +319,17 @@ pub fn run(a: Args) -> i32 {
         .filter(|m| m.0 == largest)
         .filter_map(|m| m.1)
         .reduce(f64::max);
+    let lanes = if crate::engine::lanes::avx2_available() {
+        "AVX2 lanes (4 pairs)"
+    } else {
+        "scalar"
+    };
     match a.format {
         Format::Json => println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "cores": all,
+                "pair_loop": lanes,
                 "repeat": a.repeat,
                 "cases": json,
                 "peak_rss_bytes_per_particle_of_largest": per_particle,
@@ -333,7 +339,10 @@ pub fn run(a: Args) -> i32 {
         Format::Csv => print!("{}", super::table::csv(&header, &rows)),
         Format::Table => {
             print!("{}", render(&header, &rows));
-            println!("cores: {all}; fastest of {} run(s) per row", a.repeat);
+            println!(
+                "cores: {all}; pair loop: {lanes}; fastest of {} run(s) per row",
+                a.repeat
+            );
             if let Some(b) = per_particle {
                 println!(
                     "peak memory: {} bytes per particle of the largest case ({largest} particles; \
