@@ -325,7 +325,7 @@ mod avx2 {
 
     /// The distance test of the pair loop on four candidates at a time: appends the
     /// candidates of `run` from `k` on that lie within the support `r² < (h_i + h_j)²`
-    /// (j ≠ i) to the buffer columns `bj, bdx, bdy, br2` from `nb` on, in order, with the
+    /// (j ≠ i) to the buffer columns `bj, bdx, bdy` from `nb` on, in order, with the
     /// separation `x_i − x_j` (minimum image if `period` is given), exactly as the scalar test
     /// computes them. Stops before a group of four that might not fit
     /// (`nb + 4 > bj.len()`); returns the candidates consumed and the new `nb`.
@@ -340,10 +340,10 @@ mod avx2 {
         i: u32,
         (xi, yi, hi): (f64, f64, f64),
         period: Option<f64>,
-        (bj, bdx, bdy, br2): (&mut [u32], &mut [f64], &mut [f64], &mut [f64]),
+        (bj, bdx, bdy): (&mut [u32], &mut [f64], &mut [f64]),
         mut nb: usize,
     ) -> (usize, usize) {
-        let cap = bj.len().min(bdx.len()).min(bdy.len()).min(br2.len());
+        let cap = bj.len().min(bdx.len()).min(bdy.len());
         let len = run
             .j
             .len()
@@ -404,7 +404,6 @@ mod avx2 {
             }
             _mm256_storeu_pd(bdx.as_mut_ptr().add(nb), pack!(dx));
             _mm256_storeu_pd(bdy.as_mut_ptr().add(nb), pack!(dy));
-            _mm256_storeu_pd(br2.as_mut_ptr().add(nb), pack!(r2));
             let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(idx), p32);
             _mm_storeu_si128(
                 bj.as_mut_ptr().add(nb) as *mut __m128i,

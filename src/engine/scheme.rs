@@ -499,7 +499,7 @@ impl Scheme {
                         i as u32,
                         own,
                         period,
-                        (&mut buf.j, &mut buf.dx, &mut buf.dy, &mut buf.r2),
+                        (&mut buf.j, &mut buf.dx, &mut buf.dy),
                         nb,
                     )
                 };
@@ -575,7 +575,6 @@ impl Scheme {
                 buf.j[nb] = j;
                 buf.dx[nb] = dx;
                 buf.dy[nb] = dy;
-                buf.r2[nb] = r2;
                 nb += ((r2 < rs * rs) & (j as usize != i)) as usize;
                 if nb == CHUNK {
                     self.eval_within::<f64>(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
@@ -626,7 +625,6 @@ impl Scheme {
                 buf.j[m] = buf.j[k];
                 buf.dx[m] = buf.dx[k];
                 buf.dy[m] = buf.dy[k];
-                buf.r2[m] = buf.r2[k];
                 m += 1;
             }
             nb = m;
@@ -691,7 +689,8 @@ impl Scheme {
         let hj = L::gather(&props.h, j);
         let h = L::splat(0.5) * (hi + hj);
         let inv_h = choose!(L, hi.eq(hj), L::splat(d.inv_h[i]), L::splat(1.0) / h);
-        let r = L::load(&buf.r2, k).sqrt();
+        // r² as the distance test computed it (the same operations).
+        let r = (dx * dx + dy * dy).sqrt();
         let g = self.kernel.dw_over_r_lanes(r, inv_h);
         let pair = Pair {
             i,
@@ -723,7 +722,6 @@ struct Within {
     j: [u32; CHUNK],
     dx: [f64; CHUNK],
     dy: [f64; CHUNK],
-    r2: [f64; CHUNK],
 }
 
 impl Default for Within {
@@ -732,7 +730,6 @@ impl Default for Within {
             j: [0; CHUNK],
             dx: [0.0; CHUNK],
             dy: [0.0; CHUNK],
-            r2: [0.0; CHUNK],
         }
     }
 }
