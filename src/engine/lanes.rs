@@ -4,8 +4,12 @@
 //! additions, multiplications, divisions and square roots in the same order, no fused
 //! multiply–add): results are bit-identical with and without AVX2.
 //!
-//! Branches of the terms become masks: [`Lanes::choose`] evaluates one side when every lane
-//! agrees (for `f64`, always: a plain `if`) and both sides, blended, when they differ.
+//! Branches of the terms become masks: `choose!` evaluates one side when every lane agrees
+//! (for `f64`, always: a plain `if`) and both sides, blended, when they differ; `pick!`
+//! always blends on vector lanes.
+//!
+//! The vector types are crate-private: their safe methods use AVX instructions, and only the
+//! pair loop, after checking the CPU ([`avx2_available`]), runs them.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -171,7 +175,7 @@ impl Lanes for f64 {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub use avx2::{within_support, F64x4, M64x4};
+pub(crate) use avx2::{within_support, F64x4};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
