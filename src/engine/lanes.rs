@@ -432,3 +432,84 @@ pub fn avx2_available() -> bool {
         false
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn powi_is_binary_powering() {
+        let x = 0.7312_f64;
+        assert_eq!(Lanes::powi(x, 1), x);
+        assert_eq!(Lanes::powi(x, 4), (x * x) * (x * x));
+        for n in 1..=12u32 {
+            let want = x.powi(n as i32);
+            let got = Lanes::powi(x, n);
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON * want,
+                "n = {n}: {got} vs {want}"
+            );
+        }
+    }
+
+    /// The vector distance test keeps exactly the candidates the scalar test keeps, in order,
+    /// with the same separations (open and periodic, runs of every tail length).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn vector_distance_test_matches_the_scalar_one() {
+        use crate::engine::neighbours::Run;
+        if !avx2_available() {
+            return;
+        }
+        let m = 23;
+        let x: Vec<f64> = (0..m).map(|k| ((k * 7919) % 101) as f64 * 0.01).collect();
+        let y: Vec<f64> = (0..m).map(|k| ((k * 104729) % 97) as f64 * 0.01).collect();
+        let h: Vec<f64> = (0..m).map(|k| 0.1 + 0.05 * (k % 3) as f64).collect();
+        let j: Vec<u32> = (0..m as u32).collect();
+        let i = 5usize;
+        let (mut kept, mut dropped) = (0, 0);
+        for period in [None, Some(0.6)] {
+            for len in 0..=m {
+                let run = Run {
+                    j: &j[..len],
+                    x: &x[..len],
+                    y: &y[..len],
+                    h: &h[..len],
+                };
+                let (mut bj, mut bdx, mut bdy) = ([0u32; 64], [0.0; 64], [0.0; 64]);
+                // SAFETY: AVX2 is available (checked above).
+                let (used, nb) = unsafe {
+                    within_support(
+                        run,
+                        0,
+                        i as u32,
+                        (x[i], y[i], h[i]),
+                        period,
+                        (&mut bj, &mut bdx, &mut bdy),
+                        0,
+                    )
+                };
+                assert_eq!(used, len);
+                let mut want = Vec::new();
+                for k in 0..len {
+                    let mut dx = x[i] - x[k];
+                    if let Some(p) = period {
+                        let v = dx / p;
+                        dx -= p * ((v + 0.5f64.copysign(v)) as i64 as f64);
+                    }
+                    let dy = y[i] - y[k];
+                    let rs = h[i] + h[k];
+                    if dx * dx + dy * dy < rs * rs && k != i {
+                        want.push((k as u32, dx, dy));
+                    } else {
+                        dropped += 1;
+                    }
+                }
+                let got: Vec<(u32, f64, f64)> = (0..nb).map(|k| (bj[k], bdx[k], bdy[k])).collect();
+                assert_eq!(got, want, "run of {len}, period {period:?}");
+                kept += want.len();
+            }
+        }
+        assert!(kept > 20 && dropped > 20, "kept {kept}, dropped {dropped}");
+    }
+}
