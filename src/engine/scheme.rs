@@ -60,7 +60,8 @@ pub struct Scheme {
     /// Evaluate pairs four at a time in AVX2 lanes where the CPU has them (bit-identical
     /// results).
     pub vector_lanes: bool,
-    /// Per phase of i: whether some phase of j has no terms towards it.
+    /// Per phase of i: whether some phase present in the scene has no terms towards it (its
+    /// neighbours are then dropped from the pair buffer before the terms run).
     row_has_empty: [bool; Phase::COUNT],
 }
 
@@ -163,7 +164,10 @@ impl Scheme {
             })
             .collect();
         let sets = table.map(|row| row.map(|terms| TermSet::from_terms(&terms)));
-        let row_has_empty = std::array::from_fn(|a| sets[a].iter().any(TermSet::is_empty));
+        // Only phases the scene has: an absent phase's empty set never meets a neighbour.
+        let row_has_empty = std::array::from_fn(|a| {
+            (0..Phase::COUNT).any(|b| phases_present[b] && sets[a][b].is_empty())
+        });
         Scheme {
             kernel: num.kernel,
             sets,

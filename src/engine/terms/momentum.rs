@@ -8,10 +8,21 @@
 //! every pair in `monolithic` coupling; with `interface_stress` the fluid–solid pairs use
 //! [`super::antoci2007_interface_stress`] instead.
 
-use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
+use super::{Contrib, Derived, Fields, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct StressDivergence;
+
+/// `σ_i/ρ_i² + σ_j/ρ_j²` (xx, yy, xy) from the per-particle σ/ρ² (within one material). A
+/// function, not a closure, so that it is inlined into the vector code.
+#[inline(always)]
+fn own_material<L: Lanes>(d: &Derived, p: &Pair<L>) -> (L, L, L) {
+    (
+        p.of_i(&d.txx) + p.of_j(&d.txx),
+        p.of_i(&d.tyy) + p.of_j(&d.tyy),
+        p.of_i(&d.txy) + p.of_j(&d.txy),
+    )
+}
 
 impl PairTerm for StressDivergence {
     fn name(&self) -> &'static str {
@@ -20,16 +31,8 @@ impl PairTerm for StressDivergence {
     #[inline(always)]
     fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
         let d = f.d;
-        // Within one material σ/ρ² is a per-particle value.
-        let same = || {
-            (
-                p.of_i(&d.txx) + p.of_j(&d.txx),
-                p.of_i(&d.tyy) + p.of_j(&d.tyy),
-                p.of_i(&d.txy) + p.of_j(&d.txy),
-            )
-        };
         let (txx, tyy, txy) = if p.same_material.all() {
-            same()
+            own_material(d, p)
         } else {
             let a = L::splat(1.0) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
             let across = (
@@ -40,7 +43,7 @@ impl PairTerm for StressDivergence {
             if p.same_material.none() {
                 across
             } else {
-                let w = same();
+                let w = own_material(d, p);
                 (
                     L::select(p.same_material, w.0, across.0),
                     L::select(p.same_material, w.1, across.1),
