@@ -169,23 +169,41 @@ fn paper(velocity: f64, standoff_mm: f64, end_us: f64) -> jetcut::engine::Job {
     )
 }
 
-/// Verification 5: the same job gives bit-identical results with 1 and 2 threads.
+/// Verification 5: the same job gives bit-identical results with 1, 2 and 3 threads: the paper
+/// case, and a fine one (50 592 particles) whose cell sort and energy sums run in pieces.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
-    let job = paper(885.0, 1.0, 1.0);
-    let go = |n: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap();
-        let mut r = pool.install(|| common::run(&job));
-        r.run.wall_time_s = 0.0;
-        r.run.setup_time_s = 0.0;
-        r.run.pair_evaluations_per_s = 0.0;
-        serde_json::to_string(&r).unwrap()
-    };
-    let (a, b) = (go(1), go(2));
-    assert!(a == b, "results differ between 1 and 2 threads");
+    let fine = common::job(
+        SceneSpec::JetOnBlock(JetOnBlock {
+            jet_velocity_m_s: 885.0,
+            standoff_mm: 0.2,
+            rock_dx_mm: 0.05,
+            water_dx_mm: 0.1,
+            ..Default::default()
+        }),
+        Numerics::default(),
+        0.05,
+    );
+    for (job, threads) in [(paper(885.0, 1.0, 1.0), &[1, 2][..]), (fine, &[1, 2, 3])] {
+        let go = |n: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap();
+            let mut r = pool.install(|| common::run(&job));
+            r.run.wall_time_s = 0.0;
+            r.run.setup_time_s = 0.0;
+            r.run.pair_evaluations_per_s = 0.0;
+            (serde_json::to_string(&r).unwrap(), r.run.particles)
+        };
+        let (a, n) = go(threads[0]);
+        for &t in &threads[1..] {
+            assert!(
+                go(t).0 == a,
+                "results differ between 1 and {t} threads ({n} particles)"
+            );
+        }
+    }
 }
 
 /// Verification 6: the paper case at 885 m/s runs to 4.2 µs with finite, physically sensible

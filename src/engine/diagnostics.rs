@@ -10,9 +10,36 @@ use super::particles::{Particles, Phase, Props};
 use super::scene::BuiltScene;
 use super::scheme::{Rates, Scheme};
 use super::terms::Derived;
+use rayon::prelude::*;
 use std::collections::{HashMap, HashSet, VecDeque};
 
 const MM: f64 = 1e-3;
+
+/// Particles per piece of [`ordered_sum`].
+const SUM_CHUNK: usize = 8192;
+
+/// `Σ_i f(i)` over `0..n`, component by component, summed in order within fixed pieces of
+/// [`SUM_CHUNK`] particles and then over the pieces in order: parallel, and the same bits for
+/// any number of threads.
+fn ordered_sum<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
+    let add = |mut a: [f64; K], b: [f64; K]| {
+        for (a, b) in a.iter_mut().zip(b) {
+            *a += b;
+        }
+        a
+    };
+    let piece = |k: usize| {
+        (k * SUM_CHUNK..((k + 1) * SUM_CHUNK).min(n))
+            .map(&f)
+            .fold([0.0; K], add)
+    };
+    let pieces = n.div_ceil(SUM_CHUNK);
+    if pieces <= 1 {
+        return piece(0);
+    }
+    let sums: Vec<[f64; K]> = (0..pieces).into_par_iter().map(piece).collect();
+    sums.into_iter().fold([0.0; K], add)
+}
 
 #[derive(Default, Clone, Copy)]
 struct Peak {
@@ -169,22 +196,23 @@ impl<'a> Monitor<'a> {
     pub fn energy(&mut self, parts: &Particles, d: &Derived, t: f64) {
         let (props, s) = (&parts.props, &parts.state);
         let [gx, gy] = self.scheme.gravity;
-        let (mut ke, mut int, mut ela, mut pot) = (0.0, 0.0, 0.0, 0.0);
-        let (mut px, mut py, mut mv, mut m) = (0.0, 0.0, 0.0, 0.0);
-        for i in 0..props.len() {
+        let materials = &self.scheme.materials;
+        // [kinetic, internal, elastic, potential, px, py, Σ m|v|, moving mass] of one particle.
+        let one = |i: usize| -> [f64; 8] {
             let mi = props.mass[i];
-            let mat = &self.scheme.materials[props.material[i] as usize];
+            let mat = &materials[props.material[i] as usize];
+            let mut out = [0.0; 8];
             match props.phase[i] {
-                Phase::Wall => ela += mi * mat.compression_energy(s.rho[i]),
+                Phase::Wall => out[2] = mi * mat.compression_energy(s.rho[i]),
                 ph => {
                     let v2 = s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i];
-                    ke += 0.5 * mi * v2;
-                    int += mi * s.e[i];
-                    pot -= mi * (gx * s.x[i] + gy * s.y[i]);
-                    px += mi * s.vx[i];
-                    py += mi * s.vy[i];
-                    mv += mi * v2.sqrt();
-                    m += mi;
+                    out[0] = 0.5 * mi * v2;
+                    out[1] = mi * s.e[i];
+                    out[3] = -mi * (gx * s.x[i] + gy * s.y[i]);
+                    out[4] = mi * s.vx[i];
+                    out[5] = mi * s.vy[i];
+                    out[6] = mi * v2.sqrt();
+                    out[7] = mi;
                     if ph == Phase::Solid {
                         if let Material::Solid(sm) = mat {
                             let keep = d.keep[i];
@@ -197,14 +225,16 @@ impl<'a> Monitor<'a> {
                                 + s.syy[i].powi(2)
                                 + s.szz[i].powi(2)
                                 + 2.0 * s.sxy[i].powi(2);
-                            ela += mi
+                            out[2] = mi
                                 * (mat.compression_energy(rho)
                                     + keep * ss / (4.0 * sm.shear * s.rho[i]));
                         }
                     }
                 }
             }
-        }
+            out
+        };
+        let [ke, int, ela, pot, px, py, mv, m] = ordered_sum(props.len(), one);
         let total = ke + int + ela + pot;
         self.last_energy = [ke, int, ela, total];
         match self.e0 {
@@ -483,4 +513,44 @@ fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64) -> Cut {
         out.width = xmax - xmin;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ordered_sums_are_the_same_for_any_thread_count_and_sum_in_fixed_pieces() {
+        let n = 5 * SUM_CHUNK + 123;
+        let f = |i: usize| {
+            let v = ((i as f64) * 0.618_033_988_75).fract() * 10f64.powi((i % 17) as i32 - 8);
+            [v, -v * 3.0]
+        };
+        let mut want = [0.0; 2];
+        for k in 0..n.div_ceil(SUM_CHUNK) {
+            let mut piece = [0.0; 2];
+            for i in k * SUM_CHUNK..((k + 1) * SUM_CHUNK).min(n) {
+                piece[0] += f(i)[0];
+                piece[1] += f(i)[1];
+            }
+            want[0] += piece[0];
+            want[1] += piece[1];
+        }
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let got = pool.install(|| ordered_sum(n, f));
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "{threads} threads"
+            );
+        }
+        // One piece: the plain sum in order.
+        let small = ordered_sum(100, f);
+        let plain = (0..100).fold(0.0, |a, i| a + f(i)[0]);
+        assert_eq!(small[0].to_bits(), plain.to_bits());
+    }
 }

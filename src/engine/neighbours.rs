@@ -41,6 +41,8 @@ struct Level {
     /// `start[c]..start[c+1]` indexes `sorted` for cell c.
     start: Vec<u32>,
     sorted: Vec<u32>,
+    /// Scratch of the counting sort: the next free place of each cell in `sorted`.
+    fill: Vec<u32>,
     /// x, y and h of the particles of `sorted`, in its order: a cell row's candidates are
     /// then contiguous in memory for the vector distance test.
     xs: Vec<f64>,
@@ -118,6 +120,90 @@ fn level_hs(h: &[f64]) -> Vec<f64> {
         }
     }
     out
+}
+
+/// Stable counting sort of the particles into the cells of their levels: fills each level's
+/// `start` and `sorted`. Each level's cells are split into `pieces` ranges sorted in parallel;
+/// every piece reads all particles but writes only its own cells' counts and its own slice of
+/// `sorted`, so there are no shared writes, and the result, the unique stable order, is the
+/// same for any number of pieces.
+fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], pieces: usize) {
+    let single = levels.len() == 1;
+    let mine = |k: usize, i: usize| single || level_of[i] as usize == k;
+    // Count: start[c + 1] = particles in cell c; pieces of equal cell ranges.
+    let mut count: Vec<(usize, usize, &mut [u32])> = Vec::new();
+    for (k, l) in levels.iter_mut().enumerate() {
+        let per = (l.nx * l.ny).div_ceil(pieces).max(1);
+        for (p, chunk) in l.start[1..].chunks_mut(per).enumerate() {
+            count.push((k, p * per, chunk));
+        }
+    }
+    let tally = |(k, c0, counts): (usize, usize, &mut [u32])| {
+        for (i, &c) in cell_of.iter().enumerate() {
+            let d = (c as usize).wrapping_sub(c0);
+            if d < counts.len() && mine(k, i) {
+                counts[d] += 1;
+            }
+        }
+    };
+    if pieces == 1 {
+        count.into_iter().for_each(tally);
+    } else {
+        count.into_par_iter().for_each(tally);
+    }
+    // Place: pieces of about equal particle counts, each with its own slice of `sorted`.
+    type Place<'a> = (usize, usize, &'a [u32], &'a mut [u32], &'a mut [u32]);
+    let mut place: Vec<Place> = Vec::new();
+    for (k, l) in levels.iter_mut().enumerate() {
+        let cells = l.nx * l.ny;
+        for c in 0..cells {
+            l.start[c + 1] += l.start[c];
+        }
+        let m = l.start[cells] as usize;
+        super::particles::resize_zeroed(&mut l.sorted, m, 0);
+        super::particles::resize_zeroed(&mut l.fill, cells, 0);
+        let Level {
+            start,
+            sorted,
+            fill,
+            ..
+        } = l;
+        let start: &[u32] = start;
+        let (mut sorted, mut fill): (&mut [u32], &mut [u32]) = (sorted, fill);
+        let mut c0 = 0;
+        for t in 1..=pieces {
+            let c1 = if t == pieces {
+                cells
+            } else {
+                start[..cells]
+                    .partition_point(|&s| (s as usize) * pieces < t * m)
+                    .max(c0)
+            };
+            let (f, rest) = std::mem::take(&mut fill).split_at_mut(c1 - c0);
+            fill = rest;
+            let (s, rest) =
+                std::mem::take(&mut sorted).split_at_mut((start[c1] - start[c0]) as usize);
+            sorted = rest;
+            place.push((k, c0, start, f, s));
+            c0 = c1;
+        }
+    }
+    let put = |(k, c0, start, fill, out): Place| {
+        let base = start[c0];
+        fill.copy_from_slice(&start[c0..c0 + fill.len()]);
+        for (i, &c) in cell_of.iter().enumerate() {
+            let d = (c as usize).wrapping_sub(c0);
+            if d < fill.len() && mine(k, i) {
+                out[(fill[d] - base) as usize] = i as u32;
+                fill[d] += 1;
+            }
+        }
+    };
+    if pieces == 1 {
+        place.into_iter().for_each(put);
+    } else {
+        place.into_par_iter().for_each(put);
+    }
 }
 
 impl CellGrid {
@@ -227,40 +313,12 @@ impl CellGrid {
                 let (cx, cy) = (cx.clamp(0, l.nx as i64 - 1), cy.clamp(0, l.ny as i64 - 1));
                 *c = (cy as usize * l.nx + cx as usize) as u32;
             });
-        // Stable counting sort by cell (serial: two passes over 4 bytes per particle).
-        if let [l] = &mut self.levels[..] {
-            for &c in &self.cell_of {
-                l.start[c as usize + 1] += 1;
-            }
+        let pieces = if n >= 2 * PAR_MIN {
+            rayon::current_num_threads().clamp(1, n / PAR_MIN)
         } else {
-            for (&k, &c) in self.level_of.iter().zip(&self.cell_of) {
-                self.levels[k as usize].start[c as usize + 1] += 1;
-            }
-        }
-        for l in &mut self.levels {
-            for c in 0..l.nx * l.ny {
-                l.start[c + 1] += l.start[c];
-            }
-            l.sorted.resize(l.start[l.nx * l.ny] as usize, 0);
-        }
-        let mut fill: Vec<Vec<u32>> = self
-            .levels
-            .iter()
-            .map(|l| l.start[..l.nx * l.ny].to_vec())
-            .collect();
-        if let ([l], [fill]) = (&mut self.levels[..], &mut fill[..]) {
-            for (i, &c) in self.cell_of.iter().enumerate() {
-                let f = &mut fill[c as usize];
-                l.sorted[*f as usize] = i as u32;
-                *f += 1;
-            }
-        } else {
-            for (i, (&k, &c)) in self.level_of.iter().zip(&self.cell_of).enumerate() {
-                let f = &mut fill[k as usize][c as usize];
-                self.levels[k as usize].sorted[*f as usize] = i as u32;
-                *f += 1;
-            }
-        }
+            1
+        };
+        sort_into_cells(&mut self.levels, &self.level_of, &self.cell_of, pieces);
         for l in &mut self.levels {
             let m = l.sorted.len();
             for v in [&mut l.xs, &mut l.ys, &mut l.hs] {
@@ -537,6 +595,57 @@ mod tests {
                     got.dedup();
                     assert_eq!(got.len(), len, "a candidate visited twice");
                     assert_eq!(got, want[i], "particle {i}, h {hs:?}, periodic {per:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_cell_sort_is_the_same_in_any_number_of_pieces() {
+        let mut s = 987u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 5000;
+        let x: Vec<f64> = (0..n).map(|_| rnd() * 10.0).collect();
+        // Rows of different density, so pieces of equal counts differ from equal cell ranges.
+        let y: Vec<f64> = (0..n).map(|_| rnd().powi(3) * 7.0).collect();
+        for hs in [&[0.3][..], &[0.2, 0.4]] {
+            let h: Vec<f64> = (0..n).map(|i| hs[i % hs.len()]).collect();
+            let mut g = CellGrid::default();
+            g.build(&x, &y, &h, 2.0, None).unwrap();
+            // The plain serial stable counting sort.
+            let want: Vec<(Vec<u32>, Vec<u32>)> = g
+                .levels
+                .iter()
+                .enumerate()
+                .map(|(k, l)| {
+                    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); l.nx * l.ny];
+                    for i in 0..n {
+                        if g.level_of[i] as usize == k {
+                            cells[g.cell_of[i] as usize].push(i as u32);
+                        }
+                    }
+                    let mut start = vec![0];
+                    for c in &cells {
+                        start.push(start.last().unwrap() + c.len() as u32);
+                    }
+                    (start, cells.concat())
+                })
+                .collect();
+            for pieces in [1, 2, 3, 7, 64] {
+                let mut levels = g.levels.clone();
+                for l in &mut levels {
+                    l.start.iter_mut().for_each(|v| *v = 0);
+                    l.sorted.clear();
+                }
+                sort_into_cells(&mut levels, &g.level_of, &g.cell_of, pieces);
+                for (l, (start, sorted)) in levels.iter().zip(&want) {
+                    assert_eq!(&l.start, start, "{pieces} pieces, h {hs:?}");
+                    assert_eq!(&l.sorted, sorted, "{pieces} pieces, h {hs:?}");
                 }
             }
         }
