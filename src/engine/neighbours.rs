@@ -91,16 +91,34 @@ const MAX_SPAN: i64 = 16;
 
 /// Group the distinct smoothing lengths into levels; returns each level's largest h.
 fn level_hs(h: &[f64]) -> Vec<f64> {
-    let mut hs: Vec<f64> = Vec::new();
-    for &v in h {
-        if !hs.contains(&v) {
-            hs.push(v);
-            if hs.len() > 64 {
-                hs = h.to_vec();
-                break;
-            }
+    // The distinct values, at most 65 kept per piece (more: every h is a candidate), then
+    // sorted, so the pieces' order does not matter.
+    let add = |a: &mut Vec<f64>, v: f64| {
+        if a.len() <= 64 && !a.contains(&v) {
+            a.push(v);
         }
-    }
+    };
+    let distinct = h
+        .par_chunks(PAR_MIN)
+        .map(|piece| {
+            let (mut a, mut last) = (Vec::new(), f64::NAN);
+            for &v in piece {
+                if v != last {
+                    last = v;
+                    add(&mut a, v);
+                }
+            }
+            a
+        })
+        .reduce(Vec::new, |mut a, b| {
+            b.into_iter().for_each(|v| add(&mut a, v));
+            a
+        });
+    let mut hs = if distinct.len() > 64 {
+        h.to_vec()
+    } else {
+        distinct
+    };
     hs.sort_by(f64::total_cmp);
     hs.dedup();
     let mut out: Vec<f64> = Vec::new();
@@ -130,11 +148,16 @@ fn level_hs(h: &[f64]) -> Vec<f64> {
 fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], pieces: usize) {
     let single = levels.len() == 1;
     let mine = |k: usize, i: usize| single || level_of[i] as usize == k;
-    // Count: start[c + 1] = particles in cell c; pieces of equal cell ranges.
+    // Count, in pieces of equal cell ranges: start[c + 1] = particles in cells ..=c of the
+    // piece; then each piece shifted by the particles of the pieces before it.
+    fn pieces_of(l: &mut Level, pieces: usize) -> (usize, std::slice::ChunksMut<'_, u32>) {
+        let per = (l.nx * l.ny).div_ceil(pieces).max(1);
+        (per, l.start[1..].chunks_mut(per))
+    }
     let mut count: Vec<(usize, usize, &mut [u32])> = Vec::new();
     for (k, l) in levels.iter_mut().enumerate() {
-        let per = (l.nx * l.ny).div_ceil(pieces).max(1);
-        for (p, chunk) in l.start[1..].chunks_mut(per).enumerate() {
+        let (per, chunks) = pieces_of(l, pieces);
+        for (p, chunk) in chunks.enumerate() {
             count.push((k, p * per, chunk));
         }
     }
@@ -145,20 +168,34 @@ fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], piece
                 counts[d] += 1;
             }
         }
+        let mut sum = 0;
+        for v in counts {
+            sum += *v;
+            *v = sum;
+        }
     };
     if pieces == 1 {
         count.into_iter().for_each(tally);
     } else {
         count.into_par_iter().for_each(tally);
+        let mut shift: Vec<(u32, &mut [u32])> = Vec::new();
+        for l in levels.iter_mut() {
+            let mut before = 0;
+            for chunk in pieces_of(l, pieces).1 {
+                let own = chunk[chunk.len() - 1];
+                shift.push((before, chunk));
+                before += own;
+            }
+        }
+        shift.into_par_iter().for_each(|(before, chunk)| {
+            chunk.iter_mut().for_each(|v| *v += before);
+        });
     }
     // Place: pieces of about equal particle counts, each with its own slice of `sorted`.
     type Place<'a> = (usize, usize, &'a [u32], &'a mut [u32], &'a mut [u32]);
     let mut place: Vec<Place> = Vec::new();
     for (k, l) in levels.iter_mut().enumerate() {
         let cells = l.nx * l.ny;
-        for c in 0..cells {
-            l.start[c + 1] += l.start[c];
-        }
         let m = l.start[cells] as usize;
         super::particles::resize_zeroed(&mut l.sorted, m, 0);
         super::particles::resize_zeroed(&mut l.fill, cells, 0);
@@ -658,5 +695,13 @@ mod tests {
         assert_eq!(level_hs(&[1.0, 1.6]), vec![1.0, 1.6]);
         // A span beyond MAX_SPAN folds everything into one grid.
         assert_eq!(level_hs(&[0.01, 1.0]), vec![1.0]);
+        // Many particles (found in parallel pieces), with 3 and with 70 distinct values (each
+        // piece holding fewer than 65): the levels of the distinct values alone.
+        for (k, step) in [(3, 1.0), (70, 0.01)] {
+            let few: Vec<f64> = (0..k).map(|i| 1.0 + step * i as f64).collect();
+            let many: Vec<f64> = (0..200_000).map(|i| few[(i / 1000) % k]).collect();
+            assert_eq!(level_hs(&many), level_hs(&few), "{k} distinct");
+        }
+        assert_eq!(level_hs(&[1.0, 2.0, 3.0]), vec![1.0, 3.0]);
     }
 }
