@@ -15,7 +15,7 @@
 //! peak reset, so it holds the process's baseline and that run's own need.
 
 use super::table::{num, render};
-use super::{with_threads, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::engine::estimate::estimate;
 use crate::engine::job::{Job, Numerics, OutputSpec};
 use crate::engine::scene::SceneSpec;
@@ -39,7 +39,8 @@ pub struct Args {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub cases: Vec<Case>,
     /// Runs of each case and thread count; the fastest is reported (run times on a shared
-    /// machine vary from run to run, the fastest is the least disturbed).
+    /// machine vary from run to run, the fastest is the least disturbed). The thread counts
+    /// take turns, so a busy spell falls on all of them alike.
     #[arg(long, default_value_t = 1)]
     pub repeat: u32,
     /// Output format.
@@ -235,40 +236,58 @@ pub fn run(a: Args) -> i32 {
     .iter()
     .map(|s| s.to_string())
     .collect();
+    // One pool per thread count for the whole bench: a pool started and dropped per run
+    // would have its threads starting and ending beside the next run.
+    let mut pools = Vec::new();
+    for &t in &threads {
+        match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
+            Ok(p) => pools.push(p),
+            Err(e) => {
+                eprintln!("error: cannot start {t} threads: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        }
+    }
     let mut rows = Vec::new();
     let mut json = Vec::new();
     // (particles, bytes per particle) of every row.
     let mut memory: Vec<(u64, Option<f64>)> = Vec::new();
     for (name, j) in cases(&a) {
-        let mut base = None;
-        for &t in &threads {
-            eprintln!("bench: {name}, {t} thread(s) ...");
-            // The row's peak is its first run's: the process's baseline and the run's own
-            // need. (Where the reset is refused, the process's peak so far, an upper bound.)
-            reset_peak_rss();
-            let mut best: Option<engine::JobResult> = None;
-            let mut peak = None;
-            for rep in 0..a.repeat {
-                let r = match with_threads(Some(t), || engine::run_job(&j, &mut |_| {})) {
-                    Ok(Ok(r)) => r,
-                    Ok(Err(e)) => {
+        // The thread counts take turns, so a busy spell of this shared machine falls on all
+        // of them alike; each row keeps its fastest run.
+        let mut best: Vec<Option<engine::JobResult>> = threads.iter().map(|_| None).collect();
+        let mut peaks: Vec<Option<f64>> = vec![None; threads.len()];
+        for rep in 0..a.repeat {
+            for (k, &t) in threads.iter().enumerate() {
+                eprintln!(
+                    "bench: {name}, {t} thread(s), run {} of {} ...",
+                    rep + 1,
+                    a.repeat
+                );
+                // The row's peak is its first run's: the process's baseline and the run's own
+                // need. (Where the reset is refused, the process's peak so far, an upper bound.)
+                if rep == 0 {
+                    reset_peak_rss();
+                }
+                let r = match pools[k].install(|| engine::run_job(&j, &mut |_| {})) {
+                    Ok(r) => r,
+                    Err(e) => {
                         eprintln!("error: {name}: {e}");
                         return EXIT_FAILED;
                     }
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        return EXIT_BAD_INPUT;
-                    }
                 };
                 if rep == 0 {
-                    peak = peak_rss();
+                    peaks[k] = peak_rss();
                 }
                 let stepping = |r: &engine::JobResult| r.run.wall_time_s - r.run.setup_time_s;
-                if best.as_ref().is_none_or(|b| stepping(&r) < stepping(b)) {
-                    best = Some(r);
+                if best[k].as_ref().is_none_or(|b| stepping(&r) < stepping(b)) {
+                    best[k] = Some(r);
                 }
             }
-            let r = best.expect("repeat ≥ 1");
+        }
+        let mut base = None;
+        for ((&t, r), peak) in threads.iter().zip(best).zip(peaks) {
+            let r = r.expect("repeat ≥ 1");
             let f = &r.run;
             let per_particle = peak.map(|b| b / f.particles.max(1) as f64);
             memory.push((f.particles, per_particle));
