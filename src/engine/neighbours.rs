@@ -141,47 +141,55 @@ fn level_hs(h: &[f64]) -> Vec<f64> {
 }
 
 /// Stable counting sort of the particles into the cells of their levels: fills each level's
-/// `start` and `sorted`. Each level's cells are split into `pieces` ranges sorted in parallel;
-/// every piece reads all particles but writes only its own cells' counts and its own slice of
-/// `sorted`, so there are no shared writes, and the result, the unique stable order, is the
-/// same for any number of pieces.
+/// `start` and `sorted`. Every level's cells are split into `pieces` ranges, and piece p
+/// takes range p of every level in one pass over the particles, in parallel with the other
+/// pieces. A piece writes only its own cells' counts and its own slices of `sorted`, so there
+/// are no shared writes, and the result, the unique stable order, is the same for any
+/// number of pieces.
 fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], pieces: usize) {
-    let single = levels.len() == 1;
-    let mine = |k: usize, i: usize| single || level_of[i] as usize == k;
-    // Count, in pieces of equal cell ranges: start[c + 1] = particles in cells ..=c of the
-    // piece; then each piece shifted by the particles of the pieces before it.
-    fn pieces_of(l: &mut Level, pieces: usize) -> (usize, std::slice::ChunksMut<'_, u32>) {
-        let per = (l.nx * l.ny).div_ceil(pieces).max(1);
-        (per, l.start[1..].chunks_mut(per))
-    }
-    let mut count: Vec<(usize, usize, &mut [u32])> = Vec::new();
-    for (k, l) in levels.iter_mut().enumerate() {
-        let (per, chunks) = pieces_of(l, pieces);
-        for (p, chunk) in chunks.enumerate() {
-            count.push((k, p * per, chunk));
+    let nl = levels.len();
+    fn run<T: Send>(tasks: Vec<T>, f: impl Fn(T) + Sync + Send) {
+        if tasks.len() == 1 {
+            tasks.into_iter().for_each(f);
+        } else {
+            tasks.into_par_iter().for_each(f);
         }
     }
-    let tally = |(k, c0, counts): (usize, usize, &mut [u32])| {
-        for (i, &c) in cell_of.iter().enumerate() {
-            let d = (c as usize).wrapping_sub(c0);
-            if d < counts.len() && mine(k, i) {
+    // Count, in pieces of equal cell ranges: start[c + 1] = particles in the piece's cells
+    // up to c; then each piece shifted by the particles of the pieces before it.
+    let mut count: Vec<Vec<(usize, &mut [u32])>> = (0..pieces).map(|_| Vec::new()).collect();
+    for l in levels.iter_mut() {
+        let per = (l.nx * l.ny).div_ceil(pieces);
+        let mut rest: &mut [u32] = &mut l.start[1..];
+        for (p, task) in count.iter_mut().enumerate() {
+            let len = per.min(rest.len());
+            let (chunk, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            rest = tail;
+            task.push((p * per, chunk));
+        }
+    }
+    run(count, |mut task: Vec<(usize, &mut [u32])>| {
+        for (&k, &c) in level_of.iter().zip(cell_of) {
+            let (c0, counts) = &mut task[k as usize];
+            let d = (c as usize).wrapping_sub(*c0);
+            if d < counts.len() {
                 counts[d] += 1;
             }
         }
-        let mut sum = 0;
-        for v in counts {
-            sum += *v;
-            *v = sum;
+        for (_, counts) in task {
+            let mut sum = 0;
+            for v in counts.iter_mut() {
+                sum += *v;
+                *v = sum;
+            }
         }
-    };
-    if pieces == 1 {
-        count.into_iter().for_each(tally);
-    } else {
-        count.into_par_iter().for_each(tally);
+    });
+    if pieces > 1 {
         let mut shift: Vec<(u32, &mut [u32])> = Vec::new();
         for l in levels.iter_mut() {
+            let per = (l.nx * l.ny).div_ceil(pieces);
             let mut before = 0;
-            for chunk in pieces_of(l, pieces).1 {
+            for chunk in l.start[1..].chunks_mut(per) {
                 let own = chunk[chunk.len() - 1];
                 shift.push((before, chunk));
                 before += own;
@@ -191,10 +199,11 @@ fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], piece
             chunk.iter_mut().for_each(|v| *v += before);
         });
     }
-    // Place: pieces of about equal particle counts, each with its own slice of `sorted`.
-    type Place<'a> = (usize, usize, &'a [u32], &'a mut [u32], &'a mut [u32]);
-    let mut place: Vec<Place> = Vec::new();
-    for (k, l) in levels.iter_mut().enumerate() {
+    // Place, in pieces of about equal particle counts: (first cell, the level's `start`, the
+    // cells' next free places, the piece's slice of `sorted`) per level.
+    type Place<'a> = (usize, &'a [u32], &'a mut [u32], &'a mut [u32]);
+    let mut place: Vec<Vec<Place>> = (0..pieces).map(|_| Vec::with_capacity(nl)).collect();
+    for l in levels.iter_mut() {
         let cells = l.nx * l.ny;
         let m = l.start[cells] as usize;
         super::particles::resize_zeroed(&mut l.sorted, m, 0);
@@ -208,12 +217,12 @@ fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], piece
         let start: &[u32] = start;
         let (mut sorted, mut fill): (&mut [u32], &mut [u32]) = (sorted, fill);
         let mut c0 = 0;
-        for t in 1..=pieces {
-            let c1 = if t == pieces {
+        for (p, task) in place.iter_mut().enumerate() {
+            let c1 = if p + 1 == pieces {
                 cells
             } else {
                 start[..cells]
-                    .partition_point(|&s| (s as usize) * pieces < t * m)
+                    .partition_point(|&s| (s as usize) * pieces < (p + 1) * m)
                     .max(c0)
             };
             let (f, rest) = std::mem::take(&mut fill).split_at_mut(c1 - c0);
@@ -221,26 +230,27 @@ fn sort_into_cells(levels: &mut [Level], level_of: &[u8], cell_of: &[u32], piece
             let (s, rest) =
                 std::mem::take(&mut sorted).split_at_mut((start[c1] - start[c0]) as usize);
             sorted = rest;
-            place.push((k, c0, start, f, s));
+            task.push((c0, start, f, s));
             c0 = c1;
         }
     }
-    let put = |(k, c0, start, fill, out): Place| {
-        let base = start[c0];
-        fill.copy_from_slice(&start[c0..c0 + fill.len()]);
-        for (i, &c) in cell_of.iter().enumerate() {
-            let d = (c as usize).wrapping_sub(c0);
-            if d < fill.len() && mine(k, i) {
-                out[(fill[d] - base) as usize] = i as u32;
+    run(place, |mut task: Vec<Place>| {
+        let base: Vec<u32> = task
+            .iter_mut()
+            .map(|(c0, start, fill, _)| {
+                fill.copy_from_slice(&start[*c0..*c0 + fill.len()]);
+                start[*c0]
+            })
+            .collect();
+        for (i, (&k, &c)) in level_of.iter().zip(cell_of).enumerate() {
+            let (c0, _, fill, out) = &mut task[k as usize];
+            let d = (c as usize).wrapping_sub(*c0);
+            if d < fill.len() {
+                out[(fill[d] - base[k as usize]) as usize] = i as u32;
                 fill[d] += 1;
             }
         }
-    };
-    if pieces == 1 {
-        place.into_iter().for_each(put);
-    } else {
-        place.into_par_iter().for_each(put);
-    }
+    });
 }
 
 impl CellGrid {
