@@ -591,16 +591,20 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn cell_lists_find_exactly_the_brute_force_neighbours() {
-        // Pseudo-random points (LCG) so the test needs no extra crate.
-        let mut s = 12345u64;
-        let mut rnd = || {
+    /// Pseudo-random numbers in [0, 1) (an LCG, so the tests need no extra crate).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    #[test]
+    fn cell_lists_find_exactly_the_brute_force_neighbours() {
+        let mut rnd = uniform(12345);
         let n = 600;
         let x: Vec<f64> = (0..n).map(|_| rnd() * 10.0).collect();
         let y: Vec<f64> = (0..n).map(|_| rnd() * 7.0).collect();
@@ -649,13 +653,7 @@ mod tests {
 
     #[test]
     fn the_cell_sort_is_the_same_in_any_number_of_pieces() {
-        let mut s = 987u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(987);
         let n = 5000;
         let x: Vec<f64> = (0..n).map(|_| rnd() * 10.0).collect();
         // Rows of different density, so pieces of equal counts differ from equal cell ranges.
