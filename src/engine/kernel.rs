@@ -24,8 +24,15 @@ pub enum Kernel {
     WendlandC2,
 }
 
+const _: () = assert!(
+    Kernel::SUPPORT == 2.0,
+    "the distance tests use h_i + h_j as the support radius"
+);
+
 impl Kernel {
-    /// Support radius in units of h.
+    /// Support radius in units of h. The pair loop's distance tests (`scheme.rs`,
+    /// `lanes.rs`) take the pair's support radius `SUPPORT·(h_i + h_j)/2` as `h_i + h_j`,
+    /// which the assertion below holds them to.
     pub const SUPPORT: f64 = 2.0;
 
     /// 2D normalisation σ·h² (the σ of the module docs times h²).
