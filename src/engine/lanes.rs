@@ -95,8 +95,11 @@ pub trait Lanes:
     fn load(v: &[f64], k: usize) -> Self;
     /// The indices `j[k..k + LANES]`.
     fn load_idx(j: &[u32], k: usize) -> Self::Idx;
-    /// `v[j]` per lane, unchecked: sound under the conditions of [`super::terms::at`].
-    fn gather(v: &[f64], j: Self::Idx) -> Self;
+    /// `v[j]` per lane, without bounds checks.
+    ///
+    /// # Safety
+    /// Every lane's index in `j` is below `v.len()`.
+    unsafe fn gather(v: &[f64], j: Self::Idx) -> Self;
     fn sqrt(self) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
@@ -145,8 +148,9 @@ impl Lanes for f64 {
         j[k] as usize
     }
     #[inline(always)]
-    fn gather(v: &[f64], j: usize) -> f64 {
-        super::terms::at(v, j)
+    unsafe fn gather(v: &[f64], j: usize) -> f64 {
+        // SAFETY: j < v.len() by the caller's contract.
+        unsafe { super::terms::at(v, j) }
     }
     #[inline(always)]
     fn sqrt(self) -> f64 {
@@ -202,14 +206,17 @@ mod avx2 {
         }
         #[inline(always)]
         fn none(self) -> bool {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { _mm256_movemask_pd(self.0) == 0 }
         }
         #[inline(always)]
         fn and(self, o: M64x4) -> M64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { M64x4(_mm256_and_pd(self.0, o.0)) }
         }
         #[inline(always)]
         fn flip(self) -> M64x4 {
+            // SAFETY: AVX2 is enabled wherever this is inlined (see the module docs).
             unsafe {
                 M64x4(_mm256_xor_pd(
                     self.0,
@@ -240,6 +247,7 @@ mod avx2 {
         type Output = F64x4;
         #[inline(always)]
         fn neg(self) -> F64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { F64x4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
         }
     }
@@ -251,16 +259,19 @@ mod avx2 {
         type Idx = __m128i;
         #[inline(always)]
         fn splat(v: f64) -> F64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { F64x4(_mm256_set1_pd(v)) }
         }
         #[inline(always)]
         fn mask(b: bool) -> M64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { M64x4(_mm256_castsi256_pd(_mm256_set1_epi64x(-(b as i64)))) }
         }
         #[inline(always)]
         fn load(v: &[f64], k: usize) -> F64x4 {
             let v = &v[k..k + 4];
-            // SAFETY: four values in bounds (checked above).
+            // SAFETY: four values in bounds (checked above); AVX is enabled wherever this is
+            // inlined.
             unsafe { F64x4(_mm256_loadu_pd(v.as_ptr())) }
         }
         #[inline(always)]
@@ -270,29 +281,35 @@ mod avx2 {
             unsafe { _mm_loadu_si128(j.as_ptr() as *const __m128i) }
         }
         #[inline(always)]
-        fn gather(v: &[f64], j: __m128i) -> F64x4 {
-            // SAFETY: every lane's index is below v.len(), as for `terms::at`: the indices
-            // come from the cell list built over the particles whose arrays these are.
+        unsafe fn gather(v: &[f64], j: __m128i) -> F64x4 {
+            // SAFETY: every lane's index is below v.len() (the caller's contract), and AVX2
+            // is enabled wherever this is inlined.
             unsafe { F64x4(_mm256_i32gather_pd::<8>(v.as_ptr(), j)) }
         }
         #[inline(always)]
         fn sqrt(self) -> F64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { F64x4(_mm256_sqrt_pd(self.0)) }
         }
         #[inline(always)]
         fn lt(self, o: F64x4) -> M64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { M64x4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
         }
         #[inline(always)]
         fn eq(self, o: F64x4) -> M64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { M64x4(_mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0)) }
         }
         #[inline(always)]
         fn select(m: M64x4, a: F64x4, b: F64x4) -> F64x4 {
+            // SAFETY: AVX is enabled wherever this is inlined (see the module docs).
             unsafe { F64x4(_mm256_blendv_pd(b.0, a.0, m.0)) }
         }
         #[inline(always)]
         fn lane(self, k: usize) -> f64 {
+            // SAFETY: __m256d and [f64; 4] have the same size and every bit pattern is a
+            // valid f64.
             let a: [f64; 4] = unsafe { std::mem::transmute::<__m256d, [f64; 4]>(self.0) };
             a[k]
         }
@@ -359,27 +376,32 @@ mod avx2 {
         let k0 = k;
         while k < len && nb + 4 <= cap {
             let left = len - k;
-            // SAFETY (loads): lanes k..k + 4 are in bounds, or masked to those below len.
             let (idx, xj, yj, hj) = if left >= 4 {
-                (
-                    _mm_loadu_si128(run.j.as_ptr().add(k) as *const __m128i),
-                    _mm256_loadu_pd(run.x.as_ptr().add(k)),
-                    _mm256_loadu_pd(run.y.as_ptr().add(k)),
-                    _mm256_loadu_pd(run.h.as_ptr().add(k)),
-                )
+                // SAFETY: lanes k..k + 4 are below len, the length of all four columns.
+                unsafe {
+                    (
+                        _mm_loadu_si128(run.j.as_ptr().add(k) as *const __m128i),
+                        _mm256_loadu_pd(run.x.as_ptr().add(k)),
+                        _mm256_loadu_pd(run.y.as_ptr().add(k)),
+                        _mm256_loadu_pd(run.h.as_ptr().add(k)),
+                    )
+                }
             } else {
                 // The tail: lanes past the run's end read nothing and hold index i, which
                 // the test excludes.
                 let valid =
                     _mm_cmpgt_epi32(_mm_set1_epi32(left as i32), _mm_setr_epi32(0, 1, 2, 3));
                 let wide = _mm256_cvtepi32_epi64(valid);
-                let j = _mm_maskload_epi32(run.j.as_ptr().add(k) as *const i32, valid);
-                (
-                    _mm_blendv_epi8(vi, j, valid),
-                    _mm256_maskload_pd(run.x.as_ptr().add(k), wide),
-                    _mm256_maskload_pd(run.y.as_ptr().add(k), wide),
-                    _mm256_maskload_pd(run.h.as_ptr().add(k), wide),
-                )
+                // SAFETY: k < len; the masked loads touch only the lanes below len.
+                unsafe {
+                    let j = _mm_maskload_epi32(run.j.as_ptr().add(k) as *const i32, valid);
+                    (
+                        _mm_blendv_epi8(vi, j, valid),
+                        _mm256_maskload_pd(run.x.as_ptr().add(k), wide),
+                        _mm256_maskload_pd(run.y.as_ptr().add(k), wide),
+                        _mm256_maskload_pd(run.h.as_ptr().add(k), wide),
+                    )
+                }
             };
             let mut dx = _mm256_sub_pd(vxi, xj);
             if let Some(p) = period {
@@ -399,20 +421,28 @@ mod avx2 {
             let inside = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_mul_pd(rs, rs)));
             let me = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(idx, vi)));
             let m = (inside & !me) as usize;
-            let p64 = _mm256_loadu_si256(COMPRESS64[m].as_ptr() as *const __m256i);
-            let p32 = _mm256_loadu_si256(COMPRESS32[m].as_ptr() as *const __m256i);
+            // SAFETY: each table row is eight i32, one 256-bit load; m < 16.
+            let (p64, p32) = unsafe {
+                (
+                    _mm256_loadu_si256(COMPRESS64[m].as_ptr() as *const __m256i),
+                    _mm256_loadu_si256(COMPRESS32[m].as_ptr() as *const __m256i),
+                )
+            };
             macro_rules! pack {
                 ($v:expr) => {
                     _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps($v), p64))
                 };
             }
-            _mm256_storeu_pd(bdx.as_mut_ptr().add(nb), pack!(dx));
-            _mm256_storeu_pd(bdy.as_mut_ptr().add(nb), pack!(dy));
             let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(idx), p32);
-            _mm_storeu_si128(
-                bj.as_mut_ptr().add(nb) as *mut __m128i,
-                _mm256_castsi256_si128(j),
-            );
+            // SAFETY: nb + 4 <= cap, the length of all three buffer columns (loop condition).
+            unsafe {
+                _mm256_storeu_pd(bdx.as_mut_ptr().add(nb), pack!(dx));
+                _mm256_storeu_pd(bdy.as_mut_ptr().add(nb), pack!(dy));
+                _mm_storeu_si128(
+                    bj.as_mut_ptr().add(nb) as *mut __m128i,
+                    _mm256_castsi256_si128(j),
+                );
+            }
             nb += m.count_ones() as usize;
             k += 4;
         }

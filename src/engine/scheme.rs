@@ -7,7 +7,7 @@
 use super::damage::{self, DamageModel, Stress};
 use super::job::{Coupling, Numerics};
 use super::kernel::Kernel;
-use super::lanes::{choose, Lanes};
+use super::lanes::Lanes;
 use super::material::Material;
 use super::neighbours::CellGrid;
 use super::particles::{resize_zeroed, Particles, Phase, Props, State};
@@ -485,7 +485,7 @@ impl Scheme {
         buf: &mut Within,
         i: usize,
     ) -> (Acc, u64, u64) {
-        let (s, props) = (f.s, f.props);
+        let (s, props) = (f.state(), f.props());
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
         let quiet_i = !trivial.is_empty() && trivial[i];
@@ -563,7 +563,7 @@ impl Scheme {
         i: usize,
         dx_of: impl Fn(f64, f64) -> f64,
     ) -> (Acc, u64, u64) {
-        let (s, props) = (f.s, f.props);
+        let (s, props) = (f.state(), f.props());
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
         let (xi, yi, hi) = (s.x[i], s.y[i], props.h[i]);
@@ -571,11 +571,17 @@ impl Scheme {
         let mut nb = 0usize;
         for run in grid.candidate_runs(i, &s.x, &s.y) {
             for &j in run.j {
-                let dx = dx_of(xi, at(&s.x, j as usize));
-                let dy = yi - at(&s.y, j as usize);
+                // SAFETY: the grid's indices are below its length n (asserted in `rates`),
+                // the length of every array in `f`.
+                let (xj, yj, hj) = unsafe {
+                    let j = j as usize;
+                    (at(&s.x, j), at(&s.y, j), at(&props.h, j))
+                };
+                let dx = dx_of(xi, xj);
+                let dy = yi - yj;
                 let r2 = dx * dx + dy * dy;
                 // The support radius 2 (h_i + h_j)/2, exactly h_i + h_j.
-                let rs = hi + at(&props.h, j as usize);
+                let rs = hi + hj;
                 buf.j[nb] = j;
                 buf.dx[nb] = dx;
                 buf.dy[nb] = dy;
@@ -610,7 +616,7 @@ impl Scheme {
         acc: &mut Acc,
         count: &mut (u64, u64),
     ) {
-        let (s, props) = (f.s, f.props);
+        let (s, props) = (f.state(), f.props());
         let pi = props.phase[i].index();
         let row = &self.sets[pi];
         let nb_in = nb.min(CHUNK);
@@ -619,12 +625,17 @@ impl Scheme {
             let mut m = 0;
             for k in 0..nb_in {
                 let j = buf.j[k] as usize;
-                if row[at(&props.phase, j).index()].is_empty() {
+                // SAFETY: buffered indices come from the cell grid over f's n particles.
+                if row[unsafe { at(&props.phase, j) }.index()].is_empty() {
                     continue;
                 }
-                if quiet_i && trivial[j] && at(&s.vx, j) == vxi && at(&s.vy, j) == vyi {
-                    count.1 += 1;
-                    continue;
+                if quiet_i && trivial[j] {
+                    // SAFETY: as above.
+                    let (vxj, vyj) = unsafe { (at(&s.vx, j), at(&s.vy, j)) };
+                    if vxj == vxi && vyj == vyi {
+                        count.1 += 1;
+                        continue;
+                    }
                 }
                 buf.j[m] = buf.j[k];
                 buf.dx[m] = buf.dx[k];
@@ -641,9 +652,14 @@ impl Scheme {
         while k < nb {
             let n = (nb - k).min(L::LANES);
             if L::LANES > 1 {
-                let pj = at(&props.phase, buf.j[k] as usize);
+                // SAFETY: buffered indices come from the cell grid over f's n particles.
+                let pj = unsafe { at(&props.phase, buf.j[k] as usize) };
                 let uniform = buf.j[k..k + n].iter().all(|&j| {
-                    at(&props.phase, j as usize) == pj && at(&props.material, j as usize) == mat_i
+                    // SAFETY: as above.
+                    unsafe {
+                        at(&props.phase, j as usize) == pj
+                            && at(&props.material, j as usize) == mat_i
+                    }
                 });
                 if uniform {
                     // Lanes past n hold earlier candidates of this buffer (valid indices):
@@ -655,17 +671,10 @@ impl Scheme {
             }
             for k in k..k + n {
                 let j = buf.j[k] as usize;
-                let same = at(&props.material, j) == mat_i;
-                self.eval_pairs::<f64>(
-                    f,
-                    &row[at(&props.phase, j).index()],
-                    i,
-                    buf,
-                    k,
-                    same,
-                    acc,
-                    1,
-                );
+                // SAFETY: buffered indices come from the cell grid over f's n particles.
+                let (phase_j, mat_j) = unsafe { (at(&props.phase, j), at(&props.material, j)) };
+                let same = mat_j == mat_i;
+                self.eval_pairs::<f64>(f, &row[phase_j.index()], i, buf, k, same, acc, 1);
             }
             k += n;
         }
@@ -686,34 +695,13 @@ impl Scheme {
         acc: &mut Acc,
         n: usize,
     ) {
-        let (s, props, d) = (f.s, f.props, f.d);
         let j = L::load_idx(&buf.j, k);
         let (dx, dy) = (L::load(&buf.dx, k), L::load(&buf.dy, k));
-        let hi = L::splat(props.h[i]);
-        let hj = L::gather(&props.h, j);
-        let h = L::splat(0.5) * (hi + hj);
-        let inv_h = choose!(L, hi.eq(hj), L::splat(d.inv_h[i]), L::splat(1.0) / h);
-        // r² as the distance test computed it (the same operations).
-        let r = (dx * dx + dy * dy).sqrt();
-        let g = self.kernel.dw_over_r_lanes(r, inv_h);
-        let pair = Pair {
-            i,
-            j,
-            dx,
-            dy,
-            r,
-            h,
-            inv_h,
-            gx: g * dx,
-            gy: g * dy,
-            vx: L::splat(s.vx[i]) - L::gather(&s.vx, j),
-            vy: L::splat(s.vy[i]) - L::gather(&s.vy, j),
-            mj: L::gather(&props.mass, j),
-            hj,
-            same_material,
-        };
+        // SAFETY: i < n, and the buffer holds neighbour indices from the cell grid, which was
+        // built over the same n particles (asserted in `rates`): all below f.len().
+        let pair = unsafe { Pair::new(f, i, j, dx, dy, same_material) };
         let mut c = Contrib::empty();
-        set.eval(f, &pair, &mut c);
+        set.eval(&pair, &mut c);
         c.add_to(acc, n);
     }
 }

@@ -16,7 +16,7 @@
 //! (`m_a m_b` times the same bracket), which the paper leaves unstated: this keeps
 //! Newton's third law and exact momentum conservation.
 
-use super::{at, Contrib, Fields, Lanes, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Pair, PairTerm};
 use crate::engine::particles::Phase;
 
 #[derive(Debug, Clone)]
@@ -27,21 +27,20 @@ impl PairTerm for InterfaceStress {
         "antoci2007_interface_stress"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
-        let d = f.d;
-        let k = p.mj / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
+        let k = p.mj / (p.of_i(Col::Rho) * p.of_j(Col::Rho));
         // (solid a, fluid b) whichever way round the pair is.
-        let (txx, tyy, txy) = if at(&f.props.phase, p.i) == Phase::Solid {
+        let (txx, tyy, txy) = if p.phase_i() == Phase::Solid {
             (
-                p.of_i(&d.sxx) + p.of_j(&d.gxx),
-                p.of_i(&d.syy) + p.of_j(&d.gyy),
-                p.of_i(&d.sxy) + p.of_j(&d.gxy),
+                p.of_i(Col::Sxx) + p.of_j(Col::Gxx),
+                p.of_i(Col::Syy) + p.of_j(Col::Gyy),
+                p.of_i(Col::Sxy) + p.of_j(Col::Gxy),
             )
         } else {
             (
-                p.of_j(&d.sxx) + p.of_i(&d.gxx),
-                p.of_j(&d.syy) + p.of_i(&d.gyy),
-                p.of_j(&d.sxy) + p.of_i(&d.gxy),
+                p.of_j(Col::Sxx) + p.of_i(Col::Gxx),
+                p.of_j(Col::Syy) + p.of_i(Col::Gyy),
+                p.of_j(Col::Sxy) + p.of_i(Col::Gxy),
             )
         };
         c.ax = c.ax + k * (txx * p.gx + txy * p.gy);

@@ -9,7 +9,7 @@
 //! of every pair equals the compression energy it stores (`De/Dt = (p/ρ²) Dρ/Dt`): total
 //! energy is conserved by the semi-discrete equations.
 
-use super::{Contrib, Fields, Lanes, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Pair, PairTerm};
 use crate::engine::lanes::choose;
 
 #[derive(Debug, Clone)]
@@ -20,14 +20,14 @@ impl PairTerm for Continuity {
         "continuity"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let vdw = p.vx * p.gx + p.vy * p.gy;
         c.drho = c.drho
             + choose!(
                 L,
                 p.same_material,
                 p.mj * vdw,
-                p.of_i(&f.s.rho) * p.of_j(&f.d.vol) * vdw
+                p.of_i(Col::Rho) * p.of_j(Col::Vol) * vdw
             );
     }
 }

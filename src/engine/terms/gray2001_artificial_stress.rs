@@ -7,7 +7,7 @@
 //! Solid–solid pairs only. Its work `−½ Σ_j m_j f_ij^n v_ij·(R_i + R_j)·∇_i W_ij` enters the
 //! particle's internal energy, as the viscous heating does.
 
-use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 use crate::engine::lanes::choose;
 
 #[derive(Debug, Clone)]
@@ -51,26 +51,25 @@ impl PairTerm for ArtificialStress {
         "gray2001_artificial_stress"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
-        let d = f.d;
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let zero = L::splat(0.0);
-        let rxx = p.of_i(&d.rxx) + p.of_j(&d.rxx);
-        let ryy = p.of_i(&d.ryy) + p.of_j(&d.ryy);
-        let rxy = p.of_i(&d.rxy) + p.of_j(&d.rxy);
+        let rxx = p.of_i(Col::Rxx) + p.of_j(Col::Rxx);
+        let ryy = p.of_i(Col::Ryy) + p.of_j(Col::Ryy);
+        let rxy = p.of_i(Col::Rxy) + p.of_j(Col::Rxy);
         // Lanes with R_i + R_j = 0 add zero (a no-op on the sums).
         let active = rxx.eq(zero).and(ryy.eq(zero)).and(rxy.eq(zero)).flip();
         if active.none() {
             return;
         }
-        let (si, sj) = (p.of_i(&f.props.spacing), p.of_j(&f.props.spacing));
-        let own = si.eq(sj).and(p.of_i(&f.props.h).eq(p.hj));
+        let (si, sj) = (p.of_i(Col::Spacing), p.of_j(Col::Spacing));
+        let own = si.eq(sj).and(p.of_i(Col::H).eq(p.hj));
         let inv_w_dp = choose!(
             L,
             own,
-            p.of_i(&d.inv_w_dp),
-            L::splat(1.0) / f.kernel.w_lanes(L::splat(0.5) * (si + sj), p.inv_h)
+            p.of_i(Col::InvWDp),
+            L::splat(1.0) / p.kernel().w_lanes(L::splat(0.5) * (si + sj), p.inv_h)
         );
-        let fij = f.kernel.w_lanes(p.r, p.inv_h) * inv_w_dp;
+        let fij = p.kernel().w_lanes(p.r, p.inv_h) * inv_w_dp;
         let fn_ = fij.powi(self.exponent.unsigned_abs());
         let mj = p.mj;
         let fx = L::select(active, mj * fn_ * (rxx * p.gx + rxy * p.gy), zero);

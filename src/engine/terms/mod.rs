@@ -12,8 +12,9 @@ pub mod monaghan1992_viscosity;
 pub mod velocity_gradient;
 
 use super::kernel::Kernel;
+use super::lanes::choose;
 pub use super::lanes::{Lanes, Mask};
-use super::particles::{Props, State};
+use super::particles::{Phase, Props, State};
 
 /// Per-particle values derived from the state before the pair loop.
 #[derive(Debug, Clone, Default)]
@@ -76,31 +77,67 @@ impl Derived {
     }
 }
 
-/// `v[k]` without a bounds check, for the pair terms' per-particle reads.
+/// `v[k]` without a bounds check, for the pair loop's per-particle reads (the bounds checks
+/// cost 12 % of the pair loop: 25 per pair, measured on the rings and the paper case).
 ///
-/// Sound because [`Fields::checked`] asserts, once per rate evaluation, that every
-/// per-particle array a term reads has the particle count's length, and the pair loop only
-/// passes indices of particles of that count (i from `0..n`, j from the cell list built over
-/// the same n particles, whose length it asserts too). The bounds checks cost 12 % of the
-/// pair loop (25 per pair; measured on the rings and the paper case).
+/// # Safety
+/// `k < v.len()`.
 #[inline(always)]
-pub(crate) fn at<T: Copy>(v: &[T], k: usize) -> T {
+pub(crate) unsafe fn at<T: Copy>(v: &[T], k: usize) -> T {
     debug_assert!(k < v.len());
-    // SAFETY: k < v.len(), see above.
+    // SAFETY: k < v.len() by the caller's contract.
     unsafe { *v.get_unchecked(k) }
 }
 
-/// Read-only view of everything a pair term may need.
+/// A per-particle `f64` array the pair terms read through a [`Pair`] (by name, so that no
+/// term can hand the unchecked reads an array of another length).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Col {
+    /// Density ρ [kg/m³].
+    Rho,
+    /// Smoothing length h [m].
+    H,
+    /// Initial particle spacing Δp [m].
+    Spacing,
+    /// Pressure p [Pa].
+    P,
+    /// Sound speed c [m/s].
+    C,
+    /// Total in-plane Cauchy stress σ [Pa].
+    Sxx,
+    Syy,
+    Sxy,
+    /// Artificial stress R [Pa m⁶/kg²].
+    Rxx,
+    Ryy,
+    Rxy,
+    /// Interface ghost stress σ̃ [Pa].
+    Gxx,
+    Gyy,
+    Gxy,
+    /// σ/ρ² [Pa m⁶/kg²].
+    Txx,
+    Tyy,
+    Txy,
+    /// Volume m/ρ [m²].
+    Vol,
+    /// `1/W(Δp, h)` of the particle's own spacing.
+    InvWDp,
+}
+
+/// Read-only view of everything a pair term may need; every per-particle array in it holds
+/// exactly [`Fields::len`] values (checked once, when the view is made).
 pub struct Fields<'a> {
-    pub s: &'a State,
-    pub props: &'a Props,
-    pub d: &'a Derived,
-    pub kernel: Kernel,
+    s: &'a State,
+    props: &'a Props,
+    d: &'a Derived,
+    kernel: Kernel,
+    n: usize,
 }
 
 impl<'a> Fields<'a> {
-    /// The view, after checking that every per-particle array the terms read with [`at`]
-    /// holds exactly `n` values (what makes `at` sound).
+    /// The view, after checking that every per-particle array the pair loop reads unchecked
+    /// holds exactly `props.len()` values (what makes those reads sound).
     pub fn checked(s: &'a State, props: &'a Props, d: &'a Derived, kernel: Kernel) -> Self {
         let n = props.len();
         let lens = [
@@ -142,16 +179,77 @@ impl<'a> Fields<'a> {
             props,
             d,
             kernel,
+            n,
+        }
+    }
+
+    /// The particle count: the length of every array in the view.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    #[inline(always)]
+    pub fn state(&self) -> &'a State {
+        self.s
+    }
+
+    #[inline(always)]
+    pub fn props(&self) -> &'a Props {
+        self.props
+    }
+
+    #[inline(always)]
+    pub fn derived(&self) -> &'a Derived {
+        self.d
+    }
+
+    #[inline(always)]
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// The array `c` (of [`Fields::len`] values).
+    #[inline(always)]
+    pub fn col(&self, c: Col) -> &'a [f64] {
+        let (s, p, d) = (self.s, self.props, self.d);
+        match c {
+            Col::Rho => &s.rho,
+            Col::H => &p.h,
+            Col::Spacing => &p.spacing,
+            Col::P => &d.p,
+            Col::C => &d.c,
+            Col::Sxx => &d.sxx,
+            Col::Syy => &d.syy,
+            Col::Sxy => &d.sxy,
+            Col::Rxx => &d.rxx,
+            Col::Ryy => &d.ryy,
+            Col::Rxy => &d.rxy,
+            Col::Gxx => &d.gxx,
+            Col::Gyy => &d.gyy,
+            Col::Gxy => &d.gxy,
+            Col::Txx => &d.txx,
+            Col::Tyy => &d.tyy,
+            Col::Txy => &d.txy,
+            Col::Vol => &d.vol,
+            Col::InvWDp => &d.inv_w_dp,
         }
     }
 }
 
 /// Geometry of interacting pairs (i, j): one pair, or one per lane of `L`, all of the same i;
-/// computed once and shared by all terms.
+/// computed once ([`Pair::new`]) and shared by all terms, which read per-particle values of i
+/// and j through it ([`Pair::of_i`], [`Pair::of_j`]).
 #[derive(Clone, Copy)]
-pub struct Pair<L: Lanes> {
-    pub i: usize,
-    pub j: L::Idx,
+pub struct Pair<'f, L: Lanes> {
+    f: &'f Fields<'f>,
+    i: usize,
+    j: L::Idx,
     /// `x_i − x_j` (minimum image).
     pub dx: L,
     pub dy: L,
@@ -172,16 +270,90 @@ pub struct Pair<L: Lanes> {
     pub same_material: L::Mask,
 }
 
-impl<L: Lanes> Pair<L> {
+impl<'f, L: Lanes> Pair<'f, L> {
+    /// The pairs of particle `i` with the neighbours `j` (one per lane) at separation
+    /// `(dx, dy) = x_i − x_j`: `h = (h_i + h_j)/2`, `r = √(dx² + dy²)` (r² as the distance
+    /// test computed it), `∇_i W_ij = (∂W/∂r)/r · (dx, dy)`, `v_i − v_j`, `m_j`, `h_j`.
+    ///
+    /// # Safety
+    /// `i < f.len()`, and every lane's index in `j` is below `f.len()`.
+    #[inline(always)]
+    pub unsafe fn new(
+        f: &'f Fields<'f>,
+        i: usize,
+        j: L::Idx,
+        dx: L,
+        dy: L,
+        same_material: L::Mask,
+    ) -> Self {
+        let (s, props, d) = (f.s, f.props, f.d);
+        // SAFETY: i and every index of j are below f.len(), the arrays' length.
+        let (hi, hj, inv_hi) = unsafe {
+            (
+                L::splat(at(&props.h, i)),
+                L::gather(&props.h, j),
+                at(&d.inv_h, i),
+            )
+        };
+        let h = L::splat(0.5) * (hi + hj);
+        let inv_h = choose!(L, hi.eq(hj), L::splat(inv_hi), L::splat(1.0) / h);
+        let r = (dx * dx + dy * dy).sqrt();
+        let g = f.kernel.dw_over_r_lanes(r, inv_h);
+        Pair {
+            f,
+            i,
+            j,
+            dx,
+            dy,
+            r,
+            h,
+            inv_h,
+            gx: g * dx,
+            gy: g * dy,
+            // SAFETY: as above.
+            vx: unsafe { L::splat(at(&s.vx, i)) - L::gather(&s.vx, j) },
+            // SAFETY: as above.
+            vy: unsafe { L::splat(at(&s.vy, i)) - L::gather(&s.vy, j) },
+            // SAFETY: as above.
+            mj: unsafe { L::gather(&props.mass, j) },
+            hj,
+            same_material,
+        }
+    }
+
     /// A per-particle value of i, in every lane.
     #[inline(always)]
-    pub fn of_i(&self, v: &[f64]) -> L {
-        L::splat(at(v, self.i))
+    pub fn of_i(&self, c: Col) -> L {
+        // SAFETY: i < f.len() (Pair::new's contract), the length of every column.
+        L::splat(unsafe { at(self.f.col(c), self.i) })
     }
+
     /// A per-particle value of each lane's j.
     #[inline(always)]
-    pub fn of_j(&self, v: &[f64]) -> L {
-        L::gather(v, self.j)
+    pub fn of_j(&self, c: Col) -> L {
+        // SAFETY: every index of j is below f.len() (Pair::new's contract), the length of
+        // every column.
+        unsafe { L::gather(self.f.col(c), self.j) }
+    }
+
+    /// The phase of i.
+    #[inline(always)]
+    pub fn phase_i(&self) -> Phase {
+        // SAFETY: i < f.len() (Pair::new's contract) = props.phase.len().
+        unsafe { at(&self.f.props.phase, self.i) }
+    }
+
+    /// The material index of i.
+    #[inline(always)]
+    pub fn material_i(&self) -> u16 {
+        // SAFETY: i < f.len() (Pair::new's contract) = props.material.len().
+        unsafe { at(&self.f.props.material, self.i) }
+    }
+
+    /// The kernel of the scheme.
+    #[inline(always)]
+    pub fn kernel(&self) -> Kernel {
+        self.f.kernel
     }
 }
 
@@ -243,7 +415,7 @@ impl<L: Lanes> Contrib<L> {
 pub trait PairTerm: Send + Sync {
     fn name(&self) -> &'static str;
     /// Add this term's part of the pair's rates to `c`, per lane.
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>)
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>)
     where
         Self: Sized;
 }
@@ -335,27 +507,27 @@ impl TermSet {
     }
 
     #[inline(always)]
-    pub fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, acc: &mut Contrib<L>) {
+    pub fn eval<L: Lanes>(&self, p: &Pair<L>, acc: &mut Contrib<L>) {
         if let Some(t) = &self.continuity {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.stress {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.interface {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.viscosity {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.velocity_gradient {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.artificial_stress {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
         if let Some(t) = &self.density_diffusion {
-            t.eval(f, p, acc);
+            t.eval(p, acc);
         }
     }
 }

@@ -7,7 +7,7 @@
 //! fluid material (antisymmetric in i, j with the volume weights), so mass is untouched.
 //! Without gravity the hydrostatic correction of Antuono et al. (2010) is not needed.
 
-use super::{at, Contrib, Fields, Lanes, Mask, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct DensityDiffusion {
@@ -22,16 +22,16 @@ impl PairTerm for DensityDiffusion {
         "molteni2009_density_diffusion"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         // Between neighbours of one material only.
         if p.same_material.none() {
             return;
         }
-        let (ri, rj) = (p.of_i(&f.s.rho), p.of_j(&f.s.rho));
+        let (ri, rj) = (p.of_i(Col::Rho), p.of_j(Col::Rho));
         let xdw = -(p.dx * p.gx + p.dy * p.gy);
         let psi = L::splat(2.0) * (rj - ri) * xdw / (p.r * p.r + L::splat(0.01) * p.h * p.h);
-        let c0 = self.c0[at(&f.props.material, p.i) as usize];
-        let v = L::splat(self.delta) * p.h * L::splat(c0) * psi * p.of_j(&f.d.vol);
+        let c0 = self.c0[p.material_i() as usize];
+        let v = L::splat(self.delta) * p.h * L::splat(c0) * psi * p.of_j(Col::Vol);
         c.drho = c.drho + L::select(p.same_material, v, L::splat(0.0));
     }
 }

@@ -8,7 +8,7 @@
 //! every pair in `monolithic` coupling; with `interface_stress` the fluid–solid pairs use
 //! [`super::antoci2007_interface_stress`] instead.
 
-use super::{Contrib, Derived, Fields, Lanes, Mask, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct StressDivergence;
@@ -16,11 +16,11 @@ pub struct StressDivergence;
 /// `σ_i/ρ_i² + σ_j/ρ_j²` (xx, yy, xy) from the per-particle σ/ρ² (within one material). A
 /// function, not a closure, so that it is inlined into the vector code.
 #[inline(always)]
-fn own_material<L: Lanes>(d: &Derived, p: &Pair<L>) -> (L, L, L) {
+fn own_material<L: Lanes>(p: &Pair<L>) -> (L, L, L) {
     (
-        p.of_i(&d.txx) + p.of_j(&d.txx),
-        p.of_i(&d.tyy) + p.of_j(&d.tyy),
-        p.of_i(&d.txy) + p.of_j(&d.txy),
+        p.of_i(Col::Txx) + p.of_j(Col::Txx),
+        p.of_i(Col::Tyy) + p.of_j(Col::Tyy),
+        p.of_i(Col::Txy) + p.of_j(Col::Txy),
     )
 }
 
@@ -29,21 +29,20 @@ impl PairTerm for StressDivergence {
         "stress_divergence"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
-        let d = f.d;
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let (txx, tyy, txy) = if p.same_material.all() {
-            own_material(d, p)
+            own_material(p)
         } else {
-            let a = L::splat(1.0) / (p.of_i(&f.s.rho) * p.of_j(&f.s.rho));
+            let a = L::splat(1.0) / (p.of_i(Col::Rho) * p.of_j(Col::Rho));
             let across = (
-                p.of_i(&d.sxx) * a + p.of_j(&d.sxx) * a,
-                p.of_i(&d.syy) * a + p.of_j(&d.syy) * a,
-                p.of_i(&d.sxy) * a + p.of_j(&d.sxy) * a,
+                p.of_i(Col::Sxx) * a + p.of_j(Col::Sxx) * a,
+                p.of_i(Col::Syy) * a + p.of_j(Col::Syy) * a,
+                p.of_i(Col::Sxy) * a + p.of_j(Col::Sxy) * a,
             );
             if p.same_material.none() {
                 across
             } else {
-                let w = own_material(d, p);
+                let w = own_material(p);
                 (
                     L::select(p.same_material, w.0, across.0),
                     L::select(p.same_material, w.1, across.1),

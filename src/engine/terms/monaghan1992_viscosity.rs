@@ -8,7 +8,7 @@
 //! (The paper writes `+Π δ` inside eq. 7; with Π ≥ 0 for approaching pairs the dissipative
 //! sign is the one used here.)
 
-use super::{Contrib, Fields, Lanes, Mask, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct MonaghanViscosity {
@@ -23,7 +23,7 @@ impl PairTerm for MonaghanViscosity {
         "monaghan_viscosity"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let vr = p.vx * p.dx + p.vy * p.dy;
         let approaching = vr.lt(L::splat(0.0));
         if approaching.none() {
@@ -32,8 +32,8 @@ impl PairTerm for MonaghanViscosity {
         // φ = h v·r/D with D = r² + η²h²; Π = (−α c̄ φ + β φ²)/ρ̄, in one division.
         let den = p.r * p.r + L::splat(self.eta2) * p.h * p.h;
         let hv = p.h * vr;
-        let cbar = L::splat(0.5) * (p.of_i(&f.d.c) + p.of_j(&f.d.c));
-        let rho = L::splat(0.5) * (p.of_i(&f.s.rho) + p.of_j(&f.s.rho));
+        let cbar = L::splat(0.5) * (p.of_i(Col::C) + p.of_j(Col::C));
+        let rho = L::splat(0.5) * (p.of_i(Col::Rho) + p.of_j(Col::Rho));
         let pi = (L::splat(-self.alpha) * cbar * hv * den + L::splat(self.beta) * hv * hv)
             / (den * den * rho);
         // Receding lanes add zero (a no-op on the sums).

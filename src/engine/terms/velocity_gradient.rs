@@ -5,7 +5,7 @@
 //! Summed over solid and wall neighbours only: the water sliding over the rock is not part of
 //! the rock's continuum and must not shear it.
 
-use super::{Contrib, Fields, Lanes, Pair, PairTerm};
+use super::{Col, Contrib, Lanes, Pair, PairTerm};
 
 #[derive(Debug, Clone)]
 pub struct VelocityGradient;
@@ -15,8 +15,8 @@ impl PairTerm for VelocityGradient {
         "velocity_gradient"
     }
     #[inline(always)]
-    fn eval<L: Lanes>(&self, f: &Fields, p: &Pair<L>, c: &mut Contrib<L>) {
-        let vj = p.of_j(&f.d.vol);
+    fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
+        let vj = p.of_j(Col::Vol);
         c.l[0] = c.l[0] - vj * p.vx * p.gx;
         c.l[1] = c.l[1] - vj * p.vx * p.gy;
         c.l[2] = c.l[2] - vj * p.vy * p.gx;
