@@ -4,7 +4,7 @@
 
 use super::table::{csv, num, render};
 use super::{out, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
-use crate::store::Store;
+use crate::store::{Status, Store};
 use rusqlite::types::Value as Sql;
 use rusqlite::OptionalExtension;
 use std::path::PathBuf;
@@ -64,8 +64,6 @@ struct Filter {
     value: Sql,
 }
 
-const STATUSES: [&str; 5] = ["queued", "running", "done", "failed", "unstable"];
-
 /// Parse `COLUMN OP VALUE` (spaces allowed around OP): COLUMN a known column name, OP one
 /// of `= != < <= > >=`, VALUE a finite number for a numeric column, any non-empty text for a
 /// text column (one of the statuses for `status`). Anything else is refused with the reason.
@@ -107,11 +105,8 @@ fn parse_filter(f: &str, kind: &dyn Fn(&str) -> Option<Kind>) -> Result<Filter, 
                 ))
             }
         },
-        Kind::Text if column == "status" && !STATUSES.contains(&value) => {
-            return Err(format!(
-                "`{value}` is not a status ({})",
-                STATUSES.join(", ")
-            ))
+        Kind::Text if column == "status" && Status::parse(value).is_none() => {
+            return Err(format!("`{value}` is not a status ({})", Status::names()))
         }
         Kind::Text => Sql::Text(value.to_string()),
     };
@@ -242,10 +237,10 @@ pub fn run(a: Args) -> i32 {
     if !a.status.is_empty() {
         let mut marks = Vec::new();
         for s in &a.status {
-            if !STATUSES.contains(&s.as_str()) {
+            if Status::parse(s).is_none() {
                 return bad(format!(
                     "--status: unknown status `{s}` ({})",
-                    STATUSES.join(", ")
+                    Status::names()
                 ));
             }
             binds.push(Sql::Text(s.clone()));

@@ -3,7 +3,7 @@
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::engine::PHYSICS_VERSION;
-use crate::store::{verdict, Journal, Provenance, QueuedJob, Store, Verdict};
+use crate::store::{verdict, Journal, Provenance, QueuedJob, Status, Store, Verdict};
 use crate::study::{self, pool, PlannedJob};
 use std::path::PathBuf;
 
@@ -171,7 +171,7 @@ pub fn run(a: Args) -> i32 {
     );
     for (j, d) in plan.jobs.iter().zip(&decisions) {
         match d {
-            Verdict::Has(status) if status == "done" => {
+            Verdict::Has(Status::Done) => {
                 eprintln!("  skip {}  {}: done", &j.key[..12], j.label)
             }
             Verdict::Has(status) => eprintln!(

@@ -4,6 +4,7 @@
 
 use super::table::render;
 use super::{out, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::store::Status;
 use crate::study;
 use crate::study::slurm::{self, Manifest};
 use std::collections::BTreeMap;
@@ -51,7 +52,7 @@ pub fn run(a: Args) -> i32 {
             return EXIT_FAILED;
         }
     };
-    let mut shard_states: BTreeMap<usize, BTreeMap<String, String>> = BTreeMap::new();
+    let mut shard_states: BTreeMap<usize, BTreeMap<String, Status>> = BTreeMap::new();
     for (t, p) in slurm::shards(&dir) {
         match slurm::statuses(&p) {
             Ok(s) => {
@@ -99,20 +100,11 @@ pub fn run(a: Args) -> i32 {
     let mut json = Vec::new();
     let mut incomplete = Vec::new();
     for (t, round, keys) in manifest.tasks() {
-        let mut count: BTreeMap<&str, usize> = BTreeMap::new();
-        for k in keys {
-            let s = all.get(k).map_or("not started", |s| match s.as_str() {
-                "queued" => "not started",
-                "unstable" => "failed",
-                s => s,
-            });
-            *count.entry(s).or_default() += 1;
-        }
-        let c = |s: &str| count.get(s).copied().unwrap_or(0);
+        let c = Tally::of(keys.iter().map(|k| all.get(k)));
         let sl = slurm_state(t);
         // Whatever squeue lists has not ended (the same rule as `submit`'s).
         let in_queue = !matches!(sl.as_str(), "-" | "?" | "not submitted");
-        let open = c("not started") + c("running");
+        let open = c.not_started + c.running;
         let verdict = if open == 0 {
             "complete"
         } else if sl == "not submitted" {
@@ -127,42 +119,32 @@ pub fn run(a: Args) -> i32 {
             t.to_string(),
             round.to_string(),
             keys.len().to_string(),
-            c("done").to_string(),
-            c("failed").to_string(),
-            c("running").to_string(),
-            c("not started").to_string(),
+            c.done.to_string(),
+            c.failed.to_string(),
+            c.running.to_string(),
+            c.not_started.to_string(),
             sl.clone(),
             verdict.to_string(),
         ]);
         json.push(serde_json::json!({
-            "task": t, "round": round, "jobs": keys.len(), "done": c("done"),
-            "failed": c("failed"), "running": c("running"), "not_started": c("not started"),
+            "task": t, "round": round, "jobs": keys.len(), "done": c.done,
+            "failed": c.failed, "running": c.running, "not_started": c.not_started,
             "slurm": sl, "state": verdict,
         }));
     }
     // The study as a whole.
-    let mut total: BTreeMap<&str, usize> = BTreeMap::new();
-    for j in &plan.jobs {
-        let s = match all.get(&j.key).map(String::as_str) {
-            Some("done") => "done",
-            Some("failed" | "unstable") => "failed",
-            Some("running") => "running",
-            _ => "not done",
-        };
-        *total.entry(s).or_default() += 1;
-    }
+    let t = Tally::of(plan.jobs.iter().map(|j| all.get(&j.key)));
     let merged = plan
         .jobs
         .iter()
-        .filter(|j| main.get(&j.key).map(String::as_str) == Some("done"))
+        .filter(|j| main.get(&j.key) == Some(&Status::Done))
         .count();
-    let t = |s: &str| total.get(s).copied().unwrap_or(0);
     match a.format {
         Format::Json => {
             if let Err(code) = out::println(
                 &serde_json::to_string_pretty(&serde_json::json!({
-                    "study": name, "jobs": plan.jobs.len(), "done": t("done"),
-                    "running": t("running"), "failed": t("failed"), "not_done": t("not done"),
+                    "study": name, "jobs": plan.jobs.len(), "done": t.done,
+                    "running": t.running, "failed": t.failed, "not_done": t.not_started,
                     "merged": merged, "tasks": json, "incomplete_tasks": incomplete,
                 }))
                 .expect("serialises"),
@@ -198,10 +180,10 @@ pub fn run(a: Args) -> i32 {
                 if let Err(code) = out::println(&format!(
                     "study {name}: {} jobs: {} done, {} running, {} failed, {} not done; {merged} done in the store {}",
                     plan.jobs.len(),
-                    t("done"),
-                    t("running"),
-                    t("failed"),
-                    t("not done"),
+                    t.done,
+                    t.running,
+                    t.failed,
+                    t.not_started,
                     a.db.display()
                 )) { return code; }
             }
@@ -220,4 +202,29 @@ pub fn run(a: Args) -> i32 {
         );
     }
     EXIT_OK
+}
+
+/// Jobs counted by the columns of the task table: unstable counts as failed, queued (or not
+/// in any store) as not started.
+#[derive(Default)]
+struct Tally {
+    done: usize,
+    failed: usize,
+    running: usize,
+    not_started: usize,
+}
+
+impl Tally {
+    fn of<'a>(states: impl Iterator<Item = Option<&'a Status>>) -> Tally {
+        let mut t = Tally::default();
+        for s in states {
+            *match s {
+                Some(Status::Done) => &mut t.done,
+                Some(Status::Failed | Status::Unstable) => &mut t.failed,
+                Some(Status::Running) => &mut t.running,
+                Some(Status::Queued) | None => &mut t.not_started,
+            } += 1;
+        }
+        t
+    }
 }

@@ -3,6 +3,7 @@
 //! [`crate::study::slurm`] for the results folder.
 
 use super::{out, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::store::Status;
 use crate::study::slurm::{self, Manifest, Round, ScriptSettings, Submission};
 use crate::study::{self, PlannedJob};
 use std::collections::{BTreeMap, BTreeSet};
@@ -192,9 +193,9 @@ pub fn run(a: Args) -> i32 {
         .filter(|(t, _, _)| live.contains(t))
         .flat_map(|(_, _, keys)| keys.iter().map(String::as_str))
         .collect();
-    let finished = |k: &str| match states.get(k).map(String::as_str) {
-        Some("done") => true,
-        Some("failed" | "unstable") => !a.retry_failed,
+    let finished = |k: &str| match states.get(k) {
+        Some(Status::Done) => true,
+        Some(s) if s.is_failure() => !a.retry_failed,
         _ => false,
     };
     let remaining: Vec<&PlannedJob> = plan

@@ -12,6 +12,7 @@ pub mod job;
 pub mod kernel;
 pub mod lanes;
 pub mod material;
+pub mod metric_registry;
 pub mod neighbours;
 pub mod oracle;
 pub mod particles;

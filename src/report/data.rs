@@ -1,5 +1,7 @@
 //! Loading a study's runs from the store (read-only) into rows and a polars table.
 
+use crate::engine::metric_registry::{MetricKind, METRICS};
+use crate::store::Status;
 use polars::prelude::*;
 use rusqlite::Connection;
 use serde_json::Value;
@@ -10,7 +12,7 @@ use std::collections::BTreeMap;
 pub struct Run {
     pub key: String,
     pub label: String,
-    pub status: String,
+    pub status: Status,
     pub params: BTreeMap<String, Value>,
     pub config: Value,
     pub scene: String,
@@ -20,14 +22,8 @@ pub struct Run {
     pub eos: Option<String>,
     pub coupling: String,
     pub end_time_us: f64,
-    pub cut_depth_mm: Option<f64>,
-    pub cut_width_mm: Option<f64>,
-    pub damaged_area_mm2: Option<f64>,
-    pub failed_particles: Option<i64>,
-    pub peak_rock_pressure_pa: Option<f64>,
-    pub peak_rock_compressive_syy_pa: Option<f64>,
-    pub peak_water_pressure_pa: Option<f64>,
-    pub peak_strain_rate_1_s: Option<f64>,
+    /// The stored metrics, in the order of [`METRICS`] (see [`Run::metric`]).
+    pub metrics: Vec<Option<f64>>,
     pub particles: Option<i64>,
     pub steps: Option<i64>,
     pub wall_time_s: Option<f64>,
@@ -37,7 +33,7 @@ pub struct Run {
 
 impl Run {
     pub fn done(&self) -> bool {
-        self.status == "done"
+        self.status == Status::Done
     }
     /// The resolved value of a study parameter (an axis name or a dotted job path), whether or
     /// not this run's own grid point set it.
@@ -75,18 +71,11 @@ impl Run {
             .collect::<Vec<_>>()
             .join(" ")
     }
-    /// A metric by its column name.
+    /// A metric by its column name (one of [`METRICS`]; None when not stored).
     pub fn metric(&self, name: &str) -> Option<f64> {
-        match name {
-            "cut_depth_mm" => self.cut_depth_mm,
-            "cut_width_mm" => self.cut_width_mm,
-            "damaged_area_mm2" => self.damaged_area_mm2,
-            "peak_rock_pressure_pa" => self.peak_rock_pressure_pa,
-            "peak_rock_compressive_syy_pa" => self.peak_rock_compressive_syy_pa,
-            "peak_water_pressure_pa" => self.peak_water_pressure_pa,
-            "peak_strain_rate_1_s" => self.peak_strain_rate_1_s,
-            _ => None,
-        }
+        let k = METRICS.iter().position(|d| d.name == name);
+        debug_assert!(k.is_some(), "{name} is not a registered metric");
+        k.and_then(|k| self.metrics.get(k).copied().flatten())
     }
 }
 
@@ -155,14 +144,14 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
     let Some((description, file)) = head else {
         return Ok(None);
     };
-    let mut st = conn.prepare(
+    let metrics: Vec<String> = METRICS.iter().map(|d| format!("r.{}", d.name)).collect();
+    let mut st = conn.prepare(&format!(
         "SELECT r.key, s.label, r.status, s.params_json, r.config_json, r.scene, r.velocity_m_s,
-                r.rock_dx_mm, r.water_dx_mm, r.eos, r.coupling, r.end_time_us, r.cut_depth_mm,
-                r.cut_width_mm, r.damaged_area_mm2, r.failed_particles, r.peak_rock_pressure_pa,
-                r.peak_rock_compressive_syy_pa, r.peak_water_pressure_pa, r.peak_strain_rate_1_s,
-                r.particles, r.steps, r.wall_time_s, r.energy_growth_rel, r.error
+                r.rock_dx_mm, r.water_dx_mm, r.eos, r.coupling, r.end_time_us,
+                r.particles, r.steps, r.wall_time_s, r.energy_growth_rel, r.error, {}
          FROM study_runs s JOIN runs r ON r.key = s.key WHERE s.study = ?1 ORDER BY r.key",
-    )?;
+        metrics.join(", ")
+    ))?;
     let runs = st
         .query_map([study], |r| {
             let params: String = r.get(3)?;
@@ -190,24 +179,21 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                 eos: r.get(9)?,
                 coupling: r.get(10)?,
                 end_time_us: real(r, 11, "end_time_us", &mut damaged)?.unwrap_or(f64::NAN),
-                cut_depth_mm: real(r, 12, "cut_depth_mm", &mut damaged)?,
-                cut_width_mm: real(r, 13, "cut_width_mm", &mut damaged)?,
-                damaged_area_mm2: real(r, 14, "damaged_area_mm2", &mut damaged)?,
-                failed_particles: int(r, 15, "failed_particles", &mut damaged)?,
-                peak_rock_pressure_pa: real(r, 16, "peak_rock_pressure_pa", &mut damaged)?,
-                peak_rock_compressive_syy_pa: real(
-                    r,
-                    17,
-                    "peak_rock_compressive_syy_pa",
-                    &mut damaged,
-                )?,
-                peak_water_pressure_pa: real(r, 18, "peak_water_pressure_pa", &mut damaged)?,
-                peak_strain_rate_1_s: real(r, 19, "peak_strain_rate_1_s", &mut damaged)?,
-                particles: int(r, 20, "particles", &mut damaged)?,
-                steps: int(r, 21, "steps", &mut damaged)?,
-                wall_time_s: real(r, 22, "wall_time_s", &mut damaged)?,
-                energy_growth_rel: real(r, 23, "energy_growth_rel", &mut damaged)?,
-                error: r.get(24)?,
+                particles: int(r, 12, "particles", &mut damaged)?,
+                steps: int(r, 13, "steps", &mut damaged)?,
+                wall_time_s: real(r, 14, "wall_time_s", &mut damaged)?,
+                energy_growth_rel: real(r, 15, "energy_growth_rel", &mut damaged)?,
+                error: r.get(16)?,
+                metrics: METRICS
+                    .iter()
+                    .enumerate()
+                    .map(|(k, d)| match d.kind {
+                        MetricKind::Real => real(r, 17 + k, d.name, &mut damaged),
+                        MetricKind::Count => {
+                            Ok(int(r, 17 + k, d.name, &mut damaged)?.map(|n| n as f64))
+                        }
+                    })
+                    .collect::<Result<_, _>>()?,
             };
             Ok((damaged, run))
         })?
@@ -250,10 +236,10 @@ pub fn frame(runs: &[Run]) -> PolarsResult<DataFrame> {
     let s = |f: fn(&Run) -> Option<String>| runs.iter().map(f).collect::<Vec<_>>();
     let x = |f: fn(&Run) -> Option<f64>| runs.iter().map(f).collect::<Vec<_>>();
     let i = |f: fn(&Run) -> Option<i64>| runs.iter().map(f).collect::<Vec<_>>();
-    let df = DataFrame::new_infer_height(vec![
+    let mut columns = vec![
         Column::new("key".into(), s(|r| Some(r.key.clone()))),
         Column::new("label".into(), s(|r| Some(r.label.clone()))),
-        Column::new("status".into(), s(|r| Some(r.status.clone()))),
+        Column::new("status".into(), s(|r| Some(r.status.to_string()))),
         Column::new("scene".into(), s(|r| Some(r.scene.clone()))),
         Column::new("velocity_m_s".into(), x(|r| r.velocity_m_s)),
         Column::new("rock_dx_mm".into(), x(|r| r.rock_dx_mm)),
@@ -261,29 +247,25 @@ pub fn frame(runs: &[Run]) -> PolarsResult<DataFrame> {
         Column::new("eos".into(), s(|r| r.eos.clone())),
         Column::new("coupling".into(), s(|r| Some(r.coupling.clone()))),
         Column::new("end_time_us".into(), x(|r| Some(r.end_time_us))),
-        Column::new("cut_depth_mm".into(), x(|r| r.cut_depth_mm)),
-        Column::new("cut_width_mm".into(), x(|r| r.cut_width_mm)),
-        Column::new("damaged_area_mm2".into(), x(|r| r.damaged_area_mm2)),
-        Column::new("failed_particles".into(), i(|r| r.failed_particles)),
-        Column::new(
-            "peak_water_pressure_pa".into(),
-            x(|r| r.peak_water_pressure_pa),
-        ),
-        Column::new(
-            "peak_rock_pressure_pa".into(),
-            x(|r| r.peak_rock_pressure_pa),
-        ),
-        Column::new(
-            "peak_rock_compressive_syy_pa".into(),
-            x(|r| r.peak_rock_compressive_syy_pa),
-        ),
-        Column::new("peak_strain_rate_1_s".into(), x(|r| r.peak_strain_rate_1_s)),
+    ];
+    for (k, d) in METRICS.iter().enumerate() {
+        let v = runs.iter().map(|r| r.metrics.get(k).copied().flatten());
+        columns.push(match d.kind {
+            MetricKind::Real => Column::new(d.name.into(), v.collect::<Vec<_>>()),
+            MetricKind::Count => Column::new(
+                d.name.into(),
+                v.map(|x| x.map(|n| n as i64)).collect::<Vec<_>>(),
+            ),
+        });
+    }
+    columns.extend([
         Column::new("particles".into(), i(|r| r.particles)),
         Column::new("steps".into(), i(|r| r.steps)),
         Column::new("wall_time_s".into(), x(|r| r.wall_time_s)),
         Column::new("energy_growth_rel".into(), x(|r| r.energy_growth_rel)),
         Column::new("error".into(), s(|r| r.error.clone())),
-    ])?;
+    ]);
+    let df = DataFrame::new_infer_height(columns)?;
     df.lazy()
         .sort(
             ["velocity_m_s", "rock_dx_mm", "eos", "label"],

@@ -8,7 +8,9 @@ use super::plot::{self, Chart, Field, Legend, Mark, Series};
 use super::stats::threshold_fit;
 use super::{fmt_num, ReportError};
 use crate::engine::material::{Fluid, FluidSpec, Solid, SolidSpec};
+use crate::engine::metric_registry::METRICS;
 use crate::engine::oracle;
+use crate::store::Status;
 use polars::prelude::*;
 use rusqlite::Connection;
 use std::collections::BTreeMap;
@@ -159,23 +161,20 @@ pub fn all(
     let runs = &data.runs;
     cx.doc.h(1, format!("Study `{}`", data.name));
     cx.doc.p(data.description.clone());
-    let count = |s: &str| runs.iter().filter(|r| r.status == s).count();
+    let count = |s: Status| runs.iter().filter(|r| r.status == s).count();
     cx.doc.p(format!(
         "Study file `{}`. {} runs: {} done, {} failed, {} unstable, {} not finished. \
          Rebuilt from the store alone (`jetcut report {}`); lengths in mm, stresses in Pa, \
          times in µs after first contact.",
         data.file,
         runs.len(),
-        count("done"),
-        count("failed"),
-        count("unstable"),
-        count("queued") + count("running"),
+        count(Status::Done),
+        count(Status::Failed),
+        count(Status::Unstable),
+        count(Status::Queued) + count(Status::Running),
         data.name
     ));
-    for r in runs
-        .iter()
-        .filter(|r| r.status == "failed" || r.status == "unstable")
-    {
+    for r in runs.iter().filter(|r| r.status.is_failure()) {
         cx.doc.warn(format!(
             "run {} ({}) {}: {}",
             &r.key[..12],
@@ -217,10 +216,10 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
         for r in &g {
             t.rows.push(vec![
                 r.velocity_m_s.into(),
-                r.cut_depth_mm.into(),
-                r.cut_width_mm.into(),
-                r.damaged_area_mm2.into(),
-                r.failed_particles.map(|x| x as f64).into(),
+                r.metric("cut_depth_mm").into(),
+                r.metric("cut_width_mm").into(),
+                r.metric("damaged_area_mm2").into(),
+                r.metric("failed_particles").into(),
             ]);
         }
         cx.doc.table(t);
@@ -236,8 +235,16 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 x_label: "jet velocity [m/s]".into(),
                 y_label: "length [mm]".into(),
                 series: vec![
-                    Series::new("cut depth", pts(|r| r.cut_depth_mm), Mark::LinePoints),
-                    Series::new("cut width", pts(|r| r.cut_width_mm), Mark::LinePoints),
+                    Series::new(
+                        "cut depth",
+                        pts(|r| r.metric("cut_depth_mm")),
+                        Mark::LinePoints,
+                    ),
+                    Series::new(
+                        "cut width",
+                        pts(|r| r.metric("cut_width_mm")),
+                        Mark::LinePoints,
+                    ),
                 ],
                 log_x: false,
                 log_y: false,
@@ -248,11 +255,11 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
         // Threshold: bracket and fit over the damaged runs.
         let undamaged = g
             .iter()
-            .filter(|r| r.cut_depth_mm == Some(0.0))
+            .filter(|r| r.metric("cut_depth_mm") == Some(0.0))
             .filter_map(|r| r.velocity_m_s);
         let damaged: Vec<&&Run> = g
             .iter()
-            .filter(|r| r.cut_depth_mm.is_some_and(|d| d > 0.0))
+            .filter(|r| r.metric("cut_depth_mm").is_some_and(|d| d > 0.0))
             .collect();
         let lo = undamaged.fold(f64::NAN, |a: f64, v| if a.is_nan() { v } else { a.max(v) });
         let hi = damaged
@@ -260,7 +267,10 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             .filter_map(|r| r.velocity_m_s)
             .fold(f64::NAN, |a: f64, v| if a.is_nan() { v } else { a.min(v) });
         let v: Vec<f64> = damaged.iter().filter_map(|r| r.velocity_m_s).collect();
-        let d: Vec<f64> = damaged.iter().filter_map(|r| r.cut_depth_mm).collect();
+        let d: Vec<f64> = damaged
+            .iter()
+            .filter_map(|r| r.metric("cut_depth_mm"))
+            .collect();
         let fit = threshold_fit(&v, &d);
         let mut ft = Table::new(
             &format!("{tag}_fit"),
@@ -355,12 +365,12 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 if let Some(r) = g.iter().find(|r| close(r.velocity_m_s, pv)) {
                     pt.rows.push(vec![
                         Cell::Num(pv),
-                        r.cut_depth_mm.into(),
+                        r.metric("cut_depth_mm").into(),
                         Cell::Num(pd),
-                        pct(r.cut_depth_mm, pd),
-                        r.cut_width_mm.into(),
+                        pct(r.metric("cut_depth_mm"), pd),
+                        r.metric("cut_width_mm").into(),
                         Cell::Num(pw),
-                        pct(r.cut_width_mm, pw),
+                        pct(r.metric("cut_width_mm"), pw),
                     ]);
                 }
             }
@@ -377,14 +387,14 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
     Ok(())
 }
 
-const CONV_METRICS: [(&str, &str); 6] = [
-    ("cut_depth_mm", "cut depth [mm]"),
-    ("cut_width_mm", "cut width [mm]"),
-    ("peak_water_pressure_pa", "peak water pressure [Pa]"),
-    ("peak_rock_pressure_pa", "peak rock pressure [Pa]"),
-    ("peak_rock_compressive_syy_pa", "peak rock −σyy [Pa]"),
-    ("peak_strain_rate_1_s", "peak strain rate [1/s]"),
-];
+/// The metrics a convergence section follows (name, label), from the registry.
+fn conv_metrics() -> Vec<(&'static str, &'static str)> {
+    METRICS
+        .iter()
+        .filter(|d| d.convergence)
+        .map(|d| (d.name, d.label))
+        .collect()
+}
 
 fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
     let gs = sorted_groups(runs, &["rock_dx_mm", "water_dx_mm"], |r| r.rock_dx_mm, 2);
@@ -399,7 +409,7 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             &format!("{tag}_values"),
             &["rock_dx_mm", "water_dx_mm", "particles", "wall_time_s"],
         );
-        for (m, _) in CONV_METRICS {
+        for (m, _) in conv_metrics() {
             vt.header.push(m.to_string());
         }
         for r in &g {
@@ -409,7 +419,7 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 r.particles.map(|x| x as f64).into(),
                 r.wall_time_s.into(),
             ];
-            for (m, _) in CONV_METRICS {
+            for (m, _) in conv_metrics() {
                 row.push(r.metric(m).into());
             }
             vt.rows.push(row);
@@ -436,7 +446,7 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             cx.doc
                 .warn("fewer than three spacings: no observed order or Richardson estimate");
         }
-        for (m, label) in CONV_METRICS {
+        for (m, label) in conv_metrics() {
             let pts: Vec<(f64, f64)> = g
                 .iter()
                 .filter_map(|r| Some((spacing(r), r.metric(m)?)))
@@ -475,13 +485,13 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             );
             cx.doc.table(ct);
         }
+        let (pressures, cut): (Vec<_>, Vec<_>) = conv_metrics()
+            .into_iter()
+            .filter(|(m, _)| m.ends_with("_pa") || m.starts_with("cut_"))
+            .partition(|(m, _)| m.ends_with("_pa"));
         for (stem, title, ms) in [
-            (
-                "pressures",
-                "Peak pressures against spacing",
-                &CONV_METRICS[2..5],
-            ),
-            ("cut", "Cut size against spacing", &CONV_METRICS[0..2]),
+            ("pressures", "Peak pressures against spacing", &pressures),
+            ("cut", "Cut size against spacing", &cut),
         ] {
             let series: Vec<Series> = ms
                 .iter()
@@ -578,8 +588,8 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 };
                 let err = |x: Option<f64>| x.map(|x| 100.0 * ((x - exact) / exact).abs());
                 let (ew, er) = (
-                    err(r.peak_water_pressure_pa),
-                    err(r.peak_rock_compressive_syy_pa),
+                    err(r.metric("peak_water_pressure_pa")),
+                    err(r.metric("peak_rock_compressive_syy_pa")),
                 );
                 ot.rows.push(vec![
                     r.rock_dx_mm.into(),
@@ -647,9 +657,9 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                     Cell::Num(wd),
                     r.particles.map(|x| x as f64).into(),
                     Cell::Num(np),
-                    r.cut_width_mm.into(),
+                    r.metric("cut_width_mm").into(),
                     Cell::Num(pw),
-                    r.cut_depth_mm.into(),
+                    r.metric("cut_depth_mm").into(),
                     Cell::Num(pd),
                 ]);
             }
@@ -724,11 +734,11 @@ fn eos_comparison(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 t.rows.push(vec![
                     Cell::from(eos.as_str()),
                     r.velocity_m_s.into(),
-                    r.peak_water_pressure_pa.into(),
-                    r.peak_rock_compressive_syy_pa.into(),
-                    r.peak_rock_pressure_pa.into(),
+                    r.metric("peak_water_pressure_pa").into(),
+                    r.metric("peak_rock_compressive_syy_pa").into(),
+                    r.metric("peak_rock_pressure_pa").into(),
                     exact.into(),
-                    exact.map_or(Cell::Empty, |e| pct(r.peak_water_pressure_pa, e)),
+                    exact.map_or(Cell::Empty, |e| pct(r.metric("peak_water_pressure_pa"), e)),
                 ]);
             }
             let pts = |f: fn(&Run) -> Option<f64>| -> Vec<(f64, f64)> {
@@ -739,7 +749,7 @@ fn eos_comparison(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             series.push(
                 Series::new(
                     format!("{eos}: SPH peak"),
-                    pts(|r| r.peak_water_pressure_pa),
+                    pts(|r| r.metric("peak_water_pressure_pa")),
                     Mark::Points,
                 )
                 .colour(ci),
@@ -747,7 +757,7 @@ fn eos_comparison(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             syy.push(
                 Series::new(
                     format!("{eos}: SPH peak"),
-                    pts(|r| r.peak_rock_compressive_syy_pa),
+                    pts(|r| r.metric("peak_rock_compressive_syy_pa")),
                     Mark::Points,
                 )
                 .colour(ci),
@@ -851,7 +861,7 @@ fn stability(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
         let e = r.error.clone().unwrap_or_default();
         // "unstable (guard) at t = ..." → the guard's name.
         match (e.find('('), e.find(')')) {
-            (Some(a), Some(b)) if r.status == "unstable" && b > a => e[a + 1..b].to_string(),
+            (Some(a), Some(b)) if r.status == Status::Unstable && b > a => e[a + 1..b].to_string(),
             _ => e,
         }
     };
@@ -887,7 +897,13 @@ fn stability(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
         .filter(|n| runs.iter().all(|r| r.value(n).is_number()))
         .collect();
     if let (Some(xn), Some(yn)) = (numeric.first(), numeric.get(1)) {
-        let statuses = ["done", "unstable", "failed", "queued", "running"];
+        let statuses = [
+            Status::Done,
+            Status::Unstable,
+            Status::Failed,
+            Status::Queued,
+            Status::Running,
+        ];
         let series: Vec<Series> = statuses
             .iter()
             .enumerate()
@@ -898,7 +914,7 @@ fn stability(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                     .filter_map(|r| Some((r.value(xn).as_f64()?, r.value(yn).as_f64()?)))
                     .collect();
                 (!pts.is_empty())
-                    .then(|| Series::new(*st, pts, Mark::Points).colour([2, 1, 5, 4, 3][k]))
+                    .then(|| Series::new(st.as_str(), pts, Mark::Points).colour([2, 1, 5, 4, 3][k]))
             })
             .collect();
         cx.chart(

@@ -11,29 +11,21 @@
 //! - shard not finished (`queued`, `running`) → not merged (the task is still on it or was
 //!   killed: `jetcut status` shows it, `jetcut submit` resubmits it).
 
-use super::{hostname, pid_alive, sql_err, CheckedShard, Store, StoreError};
+use super::{
+    hostname, pid_alive, sql_err, CheckedShard, Status, Store, StoreError, FIGURE_COLUMNS,
+};
+use crate::engine::metric_registry::METRICS;
 use rusqlite::{params, OptionalExtension, TransactionBehavior};
 use std::path::Path;
 
-/// Columns that make a result; two `done` rows of one key must agree on all of them.
-const RESULT_COLUMNS: [&str; 16] = [
-    "status",
-    "config_json",
-    "cut_depth_mm",
-    "cut_width_mm",
-    "damaged_area_mm2",
-    "failed_particles",
-    "peak_rock_pressure_pa",
-    "peak_rock_compressive_syy_pa",
-    "peak_water_pressure_pa",
-    "peak_strain_rate_1_s",
-    "particles",
-    "steps",
-    "pair_evaluations",
-    "mass_drift_rel",
-    "momentum_drift_rel",
-    "energy_growth_rel",
-];
+/// Columns that make a result; two `done` rows of one key must agree on all of them: the
+/// status, the configuration, every metric ([`METRICS`]) and the run figures.
+fn result_columns() -> impl Iterator<Item = &'static str> {
+    ["status", "config_json"]
+        .into_iter()
+        .chain(METRICS.iter().map(|d| d.name))
+        .chain(FIGURE_COLUMNS)
+}
 
 /// What one shard brought.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -118,7 +110,7 @@ impl Store {
                 .collect();
             cols.insert(t, list.join(", "));
         }
-        let rows: Vec<(String, String)> = {
+        let rows: Vec<(String, Status)> = {
             let mut st = tx
                 .prepare("SELECT key, status FROM shard.runs ORDER BY key")
                 .map_err(&sql)?;
@@ -129,18 +121,17 @@ impl Store {
         };
         let same = format!(
             "SELECT {} FROM main.runs m JOIN shard.runs s ON m.key = s.key WHERE m.key = ?1",
-            RESULT_COLUMNS
-                .iter()
+            result_columns()
                 .map(|c| format!("(m.{c} IS s.{c})"))
                 .collect::<Vec<_>>()
                 .join(" AND ")
         );
         for (key, status) in rows {
-            if !matches!(status.as_str(), "done" | "failed" | "unstable") {
+            if !status.is_finished() {
                 report.unfinished += 1;
                 continue;
             }
-            let mine: Option<(String, Option<u32>, Option<String>)> = tx
+            let mine: Option<(Status, Option<u32>, Option<String>)> = tx
                 .query_row(
                     "SELECT status, pid, host FROM main.runs WHERE key = ?1",
                     [&key],
@@ -150,9 +141,9 @@ impl Store {
                 .map_err(&sql)?;
             let action = match &mine {
                 None => Action::Copy { replace: false },
-                Some((s, pid, host)) => match s.as_str() {
-                    "queued" => Action::Copy { replace: true },
-                    "running" => {
+                Some((s, pid, host)) => match s {
+                    Status::Queued => Action::Copy { replace: true },
+                    Status::Running => {
                         let live =
                             host.as_deref() == Some(here.as_str()) && pid.is_some_and(pid_alive);
                         if live {
@@ -161,12 +152,12 @@ impl Store {
                             Action::Copy { replace: true }
                         }
                     }
-                    "done" if status == "done" => Action::Compare {
+                    Status::Done if status == Status::Done => Action::Compare {
                         conflict_if_unequal: true,
                     },
-                    "done" => Action::Keep,
+                    Status::Done => Action::Keep,
                     // failed/unstable in the store
-                    _ if status == "done" => Action::Copy { replace: true },
+                    _ if status == Status::Done => Action::Copy { replace: true },
                     // Both failed or unstable: no result either way; the store's record stays.
                     _ => Action::Compare {
                         conflict_if_unequal: false,

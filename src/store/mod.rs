@@ -5,10 +5,13 @@
 //! and final state. Only one connection writes (the job pool's writer thread).
 
 use crate::engine::job::JobResult;
+use crate::engine::metric_registry::{MetricKind, METRICS};
 use rusqlite::{params, Connection, OpenFlags, OptionalExtension, TransactionBehavior};
 mod merge;
+pub mod status;
 pub use merge::MergeReport;
 use rusqlite_migration::{Migrations, M};
+pub use status::Status;
 use std::path::{Path, PathBuf};
 
 /// Why the store cannot be used.
@@ -171,6 +174,33 @@ pub fn pid_alive(pid: u32) -> bool {
     Path::new(&format!("/proc/{pid}")).exists()
 }
 
+/// The run figures a finished job stores beside its metrics, compared by merge (wall time
+/// and `result_json`, which holds timings, are not).
+pub(crate) const FIGURE_COLUMNS: [&str; 6] = [
+    "particles",
+    "steps",
+    "pair_evaluations",
+    "mass_drift_rel",
+    "momentum_drift_rel",
+    "energy_growth_rel",
+];
+
+/// Every column a finished job writes (and a failed one clears): the metrics
+/// ([`METRICS`]), the run figures, the wall time and `result_json`, in this order.
+fn result_columns() -> impl Iterator<Item = &'static str> {
+    let figures = [
+        "particles",
+        "steps",
+        "pair_evaluations",
+        "wall_time_s",
+        "mass_drift_rel",
+        "momentum_drift_rel",
+        "energy_growth_rel",
+        "result_json",
+    ];
+    METRICS.iter().map(|d| d.name).chain(figures)
+}
+
 /// What a stored state means for a process about to run the job.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Verdict {
@@ -178,7 +208,7 @@ pub enum Verdict {
     /// `running`, but its process is gone (same host, dead pid): run it again.
     Stale,
     /// It has a result with this status; left alone.
-    Has(String),
+    Has(Status),
     /// Another live process holds it.
     Busy(String),
 }
@@ -187,10 +217,10 @@ pub enum Verdict {
 /// failed/unstable → with `force` or `retry_failed`; running → when it is this process, its
 /// process is gone, or with `force`.
 pub fn verdict(s: &RunState, who: &Provenance, force: bool, retry_failed: bool) -> Verdict {
-    match s.status.as_str() {
-        "done" if !force => Verdict::Has(s.status.clone()),
-        "failed" | "unstable" if !(force || retry_failed) => Verdict::Has(s.status.clone()),
-        "running" if !force => {
+    match s.status {
+        Status::Done if !force => Verdict::Has(s.status),
+        Status::Failed | Status::Unstable if !(force || retry_failed) => Verdict::Has(s.status),
+        Status::Running if !force => {
             let same_host = s.host.as_deref() == Some(who.host.as_str());
             if who.sole_writer {
                 Verdict::Stale
@@ -239,7 +269,7 @@ pub enum Claim {
 /// Status of a stored run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunState {
-    pub status: String,
+    pub status: Status,
     pub pid: Option<u32>,
     pub host: Option<String>,
 }
@@ -727,7 +757,7 @@ impl Store {
                     "INSERT INTO runs (key, status, physics_version, scene, velocity_m_s,
                        rock_dx_mm, water_dx_mm, eos, coupling, failure, kernel, cfl, end_time_us,
                        config_json, queued_at)
-                     VALUES (?1, 'queued', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, {NOW})
+                     VALUES (?1, ?14, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, {NOW})
                      ON CONFLICT (key) DO UPDATE SET physics_version = excluded.physics_version,
                        scene = excluded.scene, velocity_m_s = excluded.velocity_m_s,
                        rock_dx_mm = excluded.rock_dx_mm, water_dx_mm = excluded.water_dx_mm,
@@ -748,7 +778,8 @@ impl Store {
                     c.kernel,
                     c.cfl,
                     c.end_time_us,
-                    j.config_json
+                    j.config_json,
+                    Status::Queued
                 ],
             )
             .map_err(&sql)?;
@@ -802,7 +833,7 @@ impl Store {
         if verdict == Claim::Mine {
             tx.execute(
                 &format!(
-                    "UPDATE runs SET status = 'running', pid = ?2, host = ?3, threads = ?4,
+                    "UPDATE runs SET status = ?9, pid = ?2, host = ?3, threads = ?4,
                        jetcut_version = ?5, git_revision = ?6, slurm_job_id = ?7,
                        slurm_task_id = ?8, started_at = {NOW}, finished_at = NULL
                      WHERE key = ?1"
@@ -815,7 +846,8 @@ impl Store {
                     who.jetcut_version,
                     who.git_revision,
                     who.slurm_job_id,
-                    who.slurm_task_id
+                    who.slurm_task_id,
+                    Status::Running
                 ],
             )
             .map_err(&sql)?;
@@ -837,37 +869,38 @@ impl Store {
             .conn
             .transaction_with_behavior(TransactionBehavior::Immediate)
             .map_err(&sql)?;
+        use rusqlite::types::Value as Sql;
+        let mut values: Vec<Sql> = vec![
+            Sql::Text(key.to_string()),
+            Sql::Text(Status::Done.as_str().to_string()),
+        ];
+        values.extend(METRICS.iter().map(|d| match ((d.value)(m), d.kind) {
+            (None, _) => Sql::Null,
+            (Some(x), MetricKind::Count) => Sql::Integer(x as i64),
+            (Some(x), MetricKind::Real) => Sql::Real(x),
+        }));
+        values.extend([
+            Sql::Integer(r.run.particles as i64),
+            Sql::Integer(r.run.steps as i64),
+            Sql::Integer(r.run.pair_evaluations as i64),
+            Sql::Real(r.run.wall_time_s),
+            Sql::Real(r.run.mass_drift_rel),
+            Sql::Real(r.run.momentum_drift_rel),
+            Sql::Real(r.energy.max_growth_rel),
+            Sql::Text(summary.to_string()),
+        ]);
+        let sets: Vec<String> = result_columns()
+            .enumerate()
+            .map(|(k, c)| format!("{c} = ?{}", k + 3))
+            .collect();
+        debug_assert_eq!(sets.len() + 2, values.len());
         tx.execute(
             &format!(
-                "UPDATE runs SET status = 'done', error = NULL,
-                   cut_depth_mm = ?2, cut_width_mm = ?3, damaged_area_mm2 = ?4,
-                   failed_particles = ?5, peak_rock_pressure_pa = ?6,
-                   peak_rock_compressive_syy_pa = ?7, peak_water_pressure_pa = ?8,
-                   peak_strain_rate_1_s = ?9, particles = ?10, steps = ?11,
-                   pair_evaluations = ?12, wall_time_s = ?13, mass_drift_rel = ?14,
-                   momentum_drift_rel = ?15, energy_growth_rel = ?16, result_json = ?17,
-                   finished_at = {NOW}
-                 WHERE key = ?1"
+                "UPDATE runs SET status = ?2, error = NULL, {}, finished_at = {NOW}
+                 WHERE key = ?1",
+                sets.join(", ")
             ),
-            params![
-                key,
-                m.cut_depth_mm,
-                m.cut_width_mm,
-                m.damaged_area_mm2,
-                m.failed_particles.map(|x| x as i64),
-                m.peak_rock_pressure_pa,
-                m.peak_rock_compressive_syy_pa,
-                m.peak_water_pressure_pa,
-                m.peak_strain_rate_1_s,
-                r.run.particles as i64,
-                r.run.steps as i64,
-                r.run.pair_evaluations as i64,
-                r.run.wall_time_s,
-                r.run.mass_drift_rel,
-                r.run.momentum_drift_rel,
-                r.energy.max_growth_rel,
-                summary.to_string()
-            ],
+            rusqlite::params_from_iter(values),
         )
         .map_err(&sql)?;
         for t in ["history", "probe_samples", "final_states"] {
@@ -934,26 +967,26 @@ impl Store {
 
     /// Record a job that produced no result (`failed` or `unstable`) with the reason; its
     /// metrics are cleared so no stale numbers sit beside a failure.
-    pub fn fail(&mut self, key: &str, status: &str, reason: &str) -> Result<(), StoreError> {
+    pub fn fail(&mut self, key: &str, status: Status, reason: &str) -> Result<(), StoreError> {
+        debug_assert!(
+            status.is_failure(),
+            "fail() records failed or unstable runs"
+        );
         retry_busy(|| self.fail_once(key, status, reason))
     }
 
-    fn fail_once(&mut self, key: &str, status: &str, reason: &str) -> Result<(), StoreError> {
+    fn fail_once(&mut self, key: &str, status: Status, reason: &str) -> Result<(), StoreError> {
         let sql = sql_err(&self.path);
         let tx = self
             .conn
             .transaction_with_behavior(TransactionBehavior::Immediate)
             .map_err(&sql)?;
+        let cleared: Vec<String> = result_columns().map(|c| format!("{c} = NULL")).collect();
         tx.execute(
             &format!(
-                "UPDATE runs SET status = ?2, error = ?3, finished_at = {NOW},
-                   cut_depth_mm = NULL, cut_width_mm = NULL, damaged_area_mm2 = NULL,
-                   failed_particles = NULL, peak_rock_pressure_pa = NULL,
-                   peak_rock_compressive_syy_pa = NULL, peak_water_pressure_pa = NULL,
-                   peak_strain_rate_1_s = NULL, particles = NULL, steps = NULL,
-                   pair_evaluations = NULL, wall_time_s = NULL, mass_drift_rel = NULL,
-                   momentum_drift_rel = NULL, energy_growth_rel = NULL, result_json = NULL
-                 WHERE key = ?1"
+                "UPDATE runs SET status = ?2, error = ?3, finished_at = {NOW}, {}
+                 WHERE key = ?1",
+                cleared.join(", ")
             ),
             params![key, status, reason],
         )

@@ -4,7 +4,7 @@
 
 use super::planner::PlannedJob;
 use crate::engine::{self, EngineError};
-use crate::store::{Claim, Provenance, Store, StoreError};
+use crate::store::{Claim, Provenance, Status, Store, StoreError};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -154,14 +154,14 @@ pub fn run_jobs_with(
                             Err(e @ EngineError::Unstable { .. }) => {
                                 let m = e.to_string();
                                 store
-                                    .fail(key, "unstable", &m)
+                                    .fail(key, Status::Unstable, &m)
                                     .inspect_err(|_| stop.store(true, Ordering::SeqCst))?;
                                 Outcome::Unstable(m)
                             }
                             Err(e) => {
                                 let m = e.to_string();
                                 store
-                                    .fail(key, "failed", &m)
+                                    .fail(key, Status::Failed, &m)
                                     .inspect_err(|_| stop.store(true, Ordering::SeqCst))?;
                                 Outcome::Failed(m)
                             }
@@ -169,7 +169,7 @@ pub fn run_jobs_with(
                     }
                     Msg::Panicked(k, m) => {
                         store
-                            .fail(&jobs[k].key, "failed", &m)
+                            .fail(&jobs[k].key, Status::Failed, &m)
                             .inspect_err(|_| stop.store(true, Ordering::SeqCst))?;
                         out[k] = Outcome::Failed(m);
                     }

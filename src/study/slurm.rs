@@ -17,6 +17,7 @@
 //! Each `submit` is a round: it packs the jobs that no store or shard has finished and that
 //! no queued or running task holds, so a killed task's unfinished jobs are resubmitted alone.
 
+use crate::store::Status;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -445,7 +446,7 @@ pub fn parse_queue(out: &str) -> BTreeMap<(String, usize), String> {
 
 /// Status of every key in a store (read-only); a missing store has none, and so has a shard
 /// its task created but had not yet given a schema (killed at its very start, or starting now).
-pub fn statuses(db: &Path) -> Result<BTreeMap<String, String>, crate::store::StoreError> {
+pub fn statuses(db: &Path) -> Result<BTreeMap<String, Status>, crate::store::StoreError> {
     if !db.exists() || shard_is_empty(db) {
         return Ok(BTreeMap::new());
     }
@@ -479,21 +480,11 @@ pub fn shard_is_empty(db: &Path) -> bool {
         .unwrap_or(false)
 }
 
-/// How far a status got: done > failed/unstable > running > queued.
-pub fn rank(status: &str) -> u8 {
-    match status {
-        "done" => 4,
-        "failed" | "unstable" => 3,
-        "running" => 2,
-        _ => 1,
-    }
-}
-
-/// Keep the further of two statuses per key.
-pub fn combine(into: &mut BTreeMap<String, String>, from: BTreeMap<String, String>) {
+/// Keep the further of two statuses per key ([`Status::rank`]).
+pub fn combine(into: &mut BTreeMap<String, Status>, from: BTreeMap<String, Status>) {
     for (k, s) in from {
         match into.get(&k) {
-            Some(t) if rank(t) >= rank(&s) => {}
+            Some(t) if t.rank() >= s.rank() => {}
             _ => {
                 into.insert(k, s);
             }
