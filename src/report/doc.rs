@@ -77,7 +77,9 @@ impl Table {
             .collect()
     }
 
-    /// The table as a polars frame: numeric columns as f64, the others as text.
+    /// The table as a polars frame: numeric columns whose values are all whole as integers,
+    /// other numeric columns as f64 rounded to 12 significant digits (so that a length summed
+    /// from lattice spacings reads 19.5, not 19.500000000000004), the others as text.
     pub fn frame(&self) -> PolarsResult<DataFrame> {
         let cols = self
             .header
@@ -94,7 +96,18 @@ impl Table {
                             _ => None,
                         })
                         .collect();
-                    Column::new(h.as_str().into(), v)
+                    let whole = v
+                        .iter()
+                        .flatten()
+                        .all(|x| x.fract() == 0.0 && x.abs() < 9e15);
+                    if whole {
+                        // Counts (and whole lengths) as integers: 2464, not 2464.0.
+                        let v: Vec<Option<i64>> = v.iter().map(|x| x.map(|x| x as i64)).collect();
+                        Column::new(h.as_str().into(), v)
+                    } else {
+                        let v: Vec<Option<f64>> = v.iter().map(|x| x.map(readable)).collect();
+                        Column::new(h.as_str().into(), v)
+                    }
                 } else {
                     let v: Vec<Option<String>> = self
                         .rows
@@ -112,6 +125,7 @@ impl Table {
         DataFrame::new_infer_height(cols)
     }
 
+    /// The table as CSV in `dir/<name>.csv`: numbers as [`Table::frame`] gives them.
     pub fn write_csv(&self, dir: &Path) -> Result<(), String> {
         let path = dir.join(format!("{}.csv", self.name));
         let mut df = self
@@ -266,6 +280,15 @@ td{{text-align:right}}th{{background:#eee}}img{{max-width:100%}}\
     }
 }
 
+/// `x` rounded to 12 significant digits: far below any physical precision of the reports'
+/// numbers, and above the round-off of sums of lattice spacings.
+fn readable(x: f64) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -291,5 +314,24 @@ mod tests {
         let bars = row.replace("\\|", "").matches('|').count();
         assert_eq!(bars, 3, "{row}");
         assert!(!md.contains("a|b"), "{md}");
+    }
+
+    #[test]
+    fn csv_numbers_read_as_a_person_writes_them() {
+        let mut t = Table::new("n", &["count", "width_mm", "p_pa"]);
+        t.rows.push(vec![
+            Cell::from(2464.0),
+            Cell::from(19.500000000000004),
+            Cell::from(5950013.169840471),
+        ]);
+        t.rows.push(vec![Cell::from(20.0), Cell::from(0.1 + 0.2), Cell::Empty]);
+        let dir = tempfile::tempdir().unwrap();
+        t.write_csv(dir.path()).unwrap();
+        let csv = std::fs::read_to_string(dir.path().join("n.csv")).unwrap();
+        assert_eq!(
+            csv,
+            "count,width_mm,p_pa\n2464,19.5,5950013.16984\n20,0.3,\n",
+            "{csv}"
+        );
     }
 }

@@ -10,11 +10,24 @@ pub mod spec;
 pub use planner::{plan, Plan, PlannedJob};
 pub use spec::StudySpec;
 
-use crate::input::{read_json, FileError};
+use crate::input::{parse_json, FileError};
 use std::path::Path;
 
 /// Read and plan a study file: nothing runs and nothing is stored.
 pub fn load(path: &Path) -> Result<Plan, FileError> {
-    let spec: StudySpec = read_json(path)?;
-    plan(&path.display().to_string(), &spec)
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| FileError {
+        file: file.clone(),
+        what: format!("cannot read: {e}"),
+    })?;
+    let spec: StudySpec = parse_json(&file, &text)?;
+    // The base job typed straight from the text, so that an error inside it (an unknown field
+    // of the scene) carries its line and column as well as its path.
+    #[derive(serde::Deserialize)]
+    struct Base {
+        #[allow(dead_code)]
+        base: crate::engine::Job,
+    }
+    parse_json::<Base>(&file, &text)?;
+    plan(&file, &spec)
 }

@@ -473,18 +473,29 @@ impl Plan {
     }
 }
 
-/// Memory this machine has for a job [bytes]: `MemAvailable` of /proc/meminfo (Linux),
-/// unbounded where that cannot be read.
+/// Memory this machine has for a job [bytes]: `MemAvailable` of /proc/meminfo (Linux).
+/// Where that cannot be read (other systems) the check is off: unbounded, with a warning on
+/// stderr the first time, so nobody takes the silence for a passed check.
 pub fn available_memory() -> f64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("MemAvailable:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<f64>().ok())
-        })
-        .map_or(f64::INFINITY, |kb| kb * 1024.0)
+    let kb = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        t.lines()
+            .find(|l| l.starts_with("MemAvailable:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<f64>().ok())
+    });
+    match kb {
+        Some(kb) => kb * 1024.0,
+        None => {
+            static WARNED: std::sync::Once = std::sync::Once::new();
+            WARNED.call_once(|| {
+                eprintln!(
+                    "warning: available memory unknown (no MemAvailable in /proc/meminfo): \
+                     jobs too large for this machine's memory are not refused before they start"
+                )
+            });
+            f64::INFINITY
+        }
+    }
 }
 
 /// The job key: SHA-256 over the physics version and the canonical configuration.
