@@ -324,13 +324,13 @@ mod tests {
             Cell::from(19.500000000000004),
             Cell::from(5950013.169840471),
         ]);
-        t.rows.push(vec![Cell::from(20.0), Cell::from(0.1 + 0.2), Cell::Empty]);
+        t.rows
+            .push(vec![Cell::from(20.0), Cell::from(0.1 + 0.2), Cell::Empty]);
         let dir = tempfile::tempdir().unwrap();
         t.write_csv(dir.path()).unwrap();
         let csv = std::fs::read_to_string(dir.path().join("n.csv")).unwrap();
         assert_eq!(
-            csv,
-            "count,width_mm,p_pa\n2464,19.5,5950013.16984\n20,0.3,\n",
+            csv, "count,width_mm,p_pa\n2464,19.5,5950013.16984\n20,0.3,\n",
             "{csv}"
         );
     }
