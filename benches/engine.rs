@@ -40,7 +40,7 @@ fn benches(c: &mut Criterion) {
         .scene
         .to_bodies()
         .unwrap()
-        .build(job.scene.path(), job.numerics.h_factor)
+        .build(&job.scene.path(), job.numerics.h_factor)
         .unwrap();
     let parts = built.particles.clone();
     let mut grid = CellGrid::default();

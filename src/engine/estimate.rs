@@ -1,7 +1,7 @@
 //! Cost estimate of a job before running it (for the planner and the job pool's order).
 
 use super::job::Job;
-use super::scene::{BodiesScene, SceneSpec};
+use super::scene::BodiesScene;
 use super::EngineError;
 
 /// Pair evaluations per second of one core (`jetcut bench`: 2.5e7 on the paper case, 3.3e7
@@ -26,17 +26,6 @@ pub struct Estimate {
     pub seconds_one_core: f64,
 }
 
-impl SceneSpec {
-    /// Ballistic flight before contact [s] for the templates; 0 for explicit bodies.
-    pub fn flight_estimate_s(&self) -> f64 {
-        match self {
-            SceneSpec::JetOnBlock(j) => j.standoff_mm * 1e-3 / j.jet_velocity_m_s.abs().max(1e-9),
-            SceneSpec::PlaneImpact(p) => p.gap_mm * 1e-3 / p.velocity_m_s.abs().max(1e-9),
-            SceneSpec::Bodies(_) => 0.0,
-        }
-    }
-}
-
 /// Refuse a scene whose particles would need more than `memory_bytes` (from areas and
 /// spacings, before anything is allocated).
 pub fn fits_memory(bodies: &BodiesScene, memory_bytes: f64) -> Result<(), EngineError> {
@@ -59,7 +48,7 @@ pub fn estimate(job: &Job, memory_bytes: f64) -> Result<Estimate, EngineError> {
     job.validate()?;
     let bodies = job.scene.to_bodies()?;
     fits_memory(&bodies, memory_bytes)?;
-    let built = bodies.build(job.scene.path(), job.numerics.h_factor)?;
+    let built = bodies.build(&job.scene.path(), job.numerics.h_factor)?;
     let props = &built.particles.props;
     let s = &built.particles.state;
     let mut dt = f64::INFINITY;
@@ -71,7 +60,7 @@ pub fn estimate(job: &Job, memory_bytes: f64) -> Result<Estimate, EngineError> {
         dt = dt.min(props.h[i] / (c + v));
     }
     let dt = job.numerics.cfl * dt;
-    let time = job.scene.flight_estimate_s() + job.end_time_us * 1e-6;
+    let time = job.scene.template().flight_estimate_s() + job.end_time_us * 1e-6;
     let steps = if dt.is_finite() && dt > 0.0 {
         (time / dt).ceil()
     } else {

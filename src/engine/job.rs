@@ -207,17 +207,7 @@ impl Job {
         if self.output.history_interval_us.is_none() && self.end_time_us / 200.0 > 0.0 {
             self.output.history_interval_us = Some(self.end_time_us / 200.0);
         }
-        match &mut self.scene {
-            super::scene::SceneSpec::JetOnBlock(j) => {
-                j.wall_layers.get_or_insert(4);
-            }
-            super::scene::SceneSpec::Bodies(b) => {
-                if b.gravity_m_s2 == Some([0.0, 0.0]) {
-                    b.gravity_m_s2 = None;
-                }
-            }
-            super::scene::SceneSpec::PlaneImpact(_) => {}
-        }
+        self.scene = self.scene.canonical();
         self
     }
 

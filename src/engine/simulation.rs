@@ -210,7 +210,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     job.validate()?;
     let started = Instant::now();
     let bodies = job.scene.to_bodies()?;
-    let mut scene = bodies.build(job.scene.path(), job.numerics.h_factor)?;
+    let mut scene = bodies.build(&job.scene.path(), job.numerics.h_factor)?;
     // The run owns the particles; the scene keeps the rest.
     let mut parts = std::mem::take(&mut scene.particles);
     let scene = scene;
@@ -287,7 +287,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         .map(|i| parts.state.vx[i].hypot(parts.state.vy[i]))
         .fold(0.0, f64::max);
     // Material may travel a few times the fastest initial speed (splash jets run faster).
-    let reach = 5.0 * vmax * (end + job.scene.flight_estimate_s());
+    let reach = 5.0 * vmax * (end + job.scene.template().flight_estimate_s());
     let guards = Guards::new(
         &parts,
         scene.periodic.is_some(),

@@ -1,6 +1,7 @@
 //! Loading a study's runs from the store (read-only) into rows and a polars table.
 
 use crate::engine::metric_registry::{MetricKind, METRICS};
+use crate::engine::scene::{References, SceneSpec};
 use crate::store::Status;
 use polars::prelude::*;
 use rusqlite::Connection;
@@ -15,6 +16,8 @@ pub struct Run {
     pub status: Status,
     pub params: BTreeMap<String, Value>,
     pub config: Value,
+    /// The stored scene, typed (None if its JSON no longer parses as a scene of this build).
+    pub scene_spec: Option<SceneSpec>,
     pub scene: String,
     pub velocity_m_s: Option<f64>,
     pub rock_dx_mm: Option<f64>,
@@ -34,6 +37,13 @@ pub struct Run {
 impl Run {
     pub fn done(&self) -> bool {
         self.status == Status::Done
+    }
+
+    /// The reference results its scene's template offers (none for an unreadable scene).
+    pub fn references(&self) -> References {
+        self.scene_spec
+            .as_ref()
+            .map_or_else(References::default, |s| s.template().references())
     }
     /// The resolved value of a study parameter (an axis name or a dotted job path), whether or
     /// not this run's own grid point set it.
@@ -166,8 +176,12 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                 damaged.push(format!("config_json cannot be read ({e})"));
                 Value::Null
             });
+            let scene_spec = config
+                .get("scene")
+                .and_then(|s| serde_json::from_value(s.clone()).ok());
             let run = Run {
                 key,
+                scene_spec,
                 label: r.get(1)?,
                 status: r.get(2)?,
                 params,

@@ -7,7 +7,7 @@ use super::paper;
 use super::plot::{self, Chart, Field, Legend, Mark, Series};
 use super::stats::threshold_fit;
 use super::{fmt_num, ReportError};
-use crate::engine::material::{Fluid, FluidSpec, Solid, SolidSpec};
+use crate::engine::material::{Fluid, Solid};
 use crate::engine::metric_registry::METRICS;
 use crate::engine::oracle;
 use crate::store::Status;
@@ -348,7 +348,7 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 && close(r.water_dx_mm, 0.5)
                 && (r.end_time_us - 4.2).abs() < 1e-9
         });
-        if paper_res && g.iter().any(|r| r.scene == "jet_on_block") {
+        if paper_res && g.iter().any(|r| r.references().paper) {
             let mut pt = Table::new(
                 &format!("{tag}_paper_table5"),
                 &[
@@ -568,7 +568,7 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             )?;
         }
         // Against the exact 1D impact where the scene has one.
-        if g.iter().all(|r| r.scene == "plane_impact") {
+        if g.iter().all(|r| r.references().exact_1d) {
             let mut ot = Table::new(
                 &format!("{tag}_runtime_error_exact"),
                 &[
@@ -672,15 +672,10 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
     Ok(())
 }
 
-/// Water and rock of a stored run's template scene.
+/// Water and rock of a stored run's scene, where its template has one of each.
 fn materials(r: &Run) -> Option<(Fluid, Solid)> {
-    let scene = r.config.get("scene")?;
-    let t = scene
-        .get("jet_on_block")
-        .or_else(|| scene.get("plane_impact"))?;
-    let w: FluidSpec = serde_json::from_value(t.get("water")?.clone()).ok()?;
-    let s: SolidSpec = serde_json::from_value(t.get("rock")?.clone()).ok()?;
-    Some((Fluid::from_spec(&w), Solid::from_spec(&s)))
+    let (w, s) = r.scene_spec.as_ref()?.template().water_and_rock()?;
+    Some((Fluid::from_spec(w), Solid::from_spec(s)))
 }
 
 fn eos_comparison(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
@@ -805,7 +800,7 @@ fn table1(cx: &mut Ctx, runs: &[Run]) {
         .iter()
         .filter(|r| {
             r.done()
-                && r.scene == "jet_on_block"
+                && r.references().paper
                 && close(r.velocity_m_s, 885.0)
                 && (r.end_time_us - 0.34).abs() < 1e-9
         })

@@ -88,7 +88,6 @@ pub fn plan(file: &str, study: &StudySpec) -> Result<Plan, FileError> {
     base.validate()
         .map_err(|e| fail(file, format!("field `base.{}`: {}", e.field, e.message)))?;
     let resolved = serde_json::to_value(&base).expect("a job serialises");
-    let kind = scene_kind(&base.scene);
 
     // Dimensions of the grid, each a list of alternative setting groups.
     let mut dims: Vec<Vec<Vec<Setting>>> = Vec::new();
@@ -181,7 +180,7 @@ pub fn plan(file: &str, study: &StudySpec) -> Result<Plan, FileError> {
                 }
             }
         }
-        let pj = resolve(file, &resolved, &settings, kind)?;
+        let pj = resolve(file, &resolved, &settings)?;
         if jobs.iter().any(|j| j.key == pj.key) {
             duplicates += 1;
         } else {
@@ -207,28 +206,24 @@ fn nonempty(file: &str, origin: &str, n: usize) -> Result<(), FileError> {
     }
 }
 
-fn scene_kind(s: &SceneSpec) -> &'static str {
-    match s {
-        SceneSpec::JetOnBlock(_) => "jet_on_block",
-        SceneSpec::PlaneImpact(_) => "plane_impact",
-        SceneSpec::Bodies(_) => "bodies",
-    }
-}
-
-fn template(
+/// The field `what` of the scene's template that an axis sets (`scene.<name>.<field>`), or a
+/// clear refusal naming the axis when the template has no single such value.
+fn axis_path(
     file: &str,
     scene: &SceneSpec,
+    field: Option<&'static str>,
     origin: &str,
     what: &str,
-) -> Result<&'static str, FileError> {
-    match scene {
-        SceneSpec::Bodies(_) => Err(fail(
+) -> Result<String, FileError> {
+    match field {
+        Some(f) => Ok(format!("{}.{f}", scene.path())),
+        None => Err(fail(
             file,
             format!(
-                "field `{origin}`: the `bodies` scene has no single {what}; set the body's field through `axes.parameters` (e.g. `scene.bodies.bodies.0.velocity_m_s`)"
+                "field `{origin}`: the `{}` scene has no single {what}; set it through `axes.parameters` (e.g. `scene.bodies.bodies.0.velocity_m_s`)",
+                scene.name()
             ),
         )),
-        s => Ok(scene_kind(s)),
     }
 }
 
@@ -238,20 +233,16 @@ fn velocity(
     v: f64,
     origin: &str,
 ) -> Result<Vec<Setting>, FileError> {
-    let t = template(file, scene, origin, "jet velocity")?;
+    let f = scene.template().axis_fields().velocity;
+    let path = axis_path(file, scene, f, origin, "jet velocity")?;
     if !(v.is_finite() && v > 0.0) {
         return Err(fail(
             file,
             format!("field `{origin}`: must be a velocity > 0 m/s (the jet has to reach the target), got {v}"),
         ));
     }
-    let field = if t == "jet_on_block" {
-        "jet_velocity_m_s"
-    } else {
-        "velocity_m_s"
-    };
     Ok(vec![Setting {
-        path: format!("scene.{t}.{field}"),
+        path,
         value: Value::from(v),
         origin: origin.to_string(),
         name: "velocity_m_s".into(),
@@ -264,9 +255,13 @@ fn resolution(
     r: &Resolution,
     origin: &str,
 ) -> Result<Vec<Setting>, FileError> {
-    let t = template(file, scene, origin, "resolution")?;
+    let fields = scene.template().axis_fields().resolution;
+    axis_path(file, scene, fields.map(|f| f[0]), origin, "resolution")?;
     let mut out = Vec::new();
-    for (name, v) in [("rock_dx_mm", r.rock_dx_mm), ("water_dx_mm", r.water_dx_mm)] {
+    for (k, (name, v)) in [("rock_dx_mm", r.rock_dx_mm), ("water_dx_mm", r.water_dx_mm)]
+        .into_iter()
+        .enumerate()
+    {
         if !(v.is_finite() && v > 0.0) {
             return Err(fail(
                 file,
@@ -274,7 +269,7 @@ fn resolution(
             ));
         }
         out.push(Setting {
-            path: format!("scene.{t}.{name}"),
+            path: axis_path(file, scene, fields.map(|f| f[k]), origin, "resolution")?,
             value: Value::from(v),
             origin: format!("{origin}.{name}"),
             name: name.into(),
@@ -284,9 +279,9 @@ fn resolution(
 }
 
 fn eos(file: &str, scene: &SceneSpec, e: &Value, origin: &str) -> Result<Vec<Setting>, FileError> {
-    let t = template(file, scene, origin, "water EOS")?;
+    let f = scene.template().axis_fields().water_eos;
     Ok(vec![Setting {
-        path: format!("scene.{t}.water.eos"),
+        path: axis_path(file, scene, f, origin, "water EOS")?,
         value: e.clone(),
         origin: origin.to_string(),
         name: "eos".into(),
@@ -363,16 +358,20 @@ fn check_path(file: &str, resolved: &Value, path: &str, origin: &str) -> Result<
     })
 }
 
-fn set(root: &mut Value, path: &str, v: Value) {
+/// Set the value at a dotted path of the resolved job; a path that is not there (a
+/// template naming an axis field its job lacks) is an error, never a panic.
+fn set(root: &mut Value, path: &str, v: Value) -> Result<(), String> {
     let mut cur = root;
     for seg in path.split('.') {
         cur = match cur {
-            Value::Object(m) => m.get_mut(seg).expect("path checked"),
-            Value::Array(a) => &mut a[seg.parse::<usize>().expect("path checked")],
-            _ => unreachable!("path checked"),
-        };
+            Value::Object(m) => m.get_mut(seg),
+            Value::Array(a) => seg.parse::<usize>().ok().and_then(|i| a.get_mut(i)),
+            _ => None,
+        }
+        .ok_or_else(|| format!("the job has no field `{path}`"))?;
     }
     *cur = v;
+    Ok(())
 }
 
 /// The study field an engine error on `field` comes from (list indices `a[0].b` compared as
@@ -506,16 +505,12 @@ pub fn job_key(canonical: &str) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-fn resolve(
-    file: &str,
-    resolved: &Value,
-    settings: &[Setting],
-    kind: &'static str,
-) -> Result<PlannedJob, FileError> {
+fn resolve(file: &str, resolved: &Value, settings: &[Setting]) -> Result<PlannedJob, FileError> {
     let label = label_of(settings);
     let mut v = resolved.clone();
     for s in settings {
-        set(&mut v, &s.path, s.value.clone());
+        set(&mut v, &s.path, s.value.clone())
+            .map_err(|e| fail(file, format!("field `{}`: {e}", s.origin)))?;
     }
     let job: Job = serde_path_to_error::deserialize::<_, Job>(v).map_err(|e| {
         let field = e.path().to_string();
@@ -563,7 +558,7 @@ fn resolve(
         .iter()
         .map(|s| (s.name.clone(), s.value.clone()))
         .collect();
-    let columns = columns(&job, kind);
+    let columns = columns(&job);
     Ok(PlannedJob {
         key,
         label,
@@ -575,52 +570,17 @@ fn resolve(
     })
 }
 
-fn columns(job: &Job, kind: &'static str) -> Columns {
-    use crate::engine::material::MaterialSpec;
+fn columns(job: &Job) -> Columns {
     let n = &job.numerics;
-    let (velocity, rock, water, eos, failure) = match &job.scene {
-        SceneSpec::JetOnBlock(j) => (
-            Some(j.jet_velocity_m_s),
-            Some(j.rock_dx_mm),
-            Some(j.water_dx_mm),
-            Some(serde_name(&j.water.eos)),
-            Some(serde_name(&j.rock.failure)),
-        ),
-        SceneSpec::PlaneImpact(p) => (
-            Some(p.velocity_m_s),
-            Some(p.rock_dx_mm),
-            Some(p.water_dx_mm),
-            Some(serde_name(&p.water.eos)),
-            Some(serde_name(&p.rock.failure)),
-        ),
-        SceneSpec::Bodies(b) => {
-            let speed = b
-                .bodies
-                .iter()
-                .map(|x| x.velocity_m_s[0].hypot(x.velocity_m_s[1]))
-                .fold(0.0, f64::max);
-            let mut eos = None;
-            let mut failure = None;
-            for m in b.materials.values() {
-                match m.resolve() {
-                    Ok(MaterialSpec::Fluid(f)) if eos.is_none() => eos = Some(serde_name(&f.eos)),
-                    Ok(MaterialSpec::Solid(s)) if failure.is_none() => {
-                        failure = Some(serde_name(&s.failure))
-                    }
-                    _ => {}
-                }
-            }
-            (Some(speed), None, None, eos, failure)
-        }
-    };
+    let c = job.scene.template().columns();
     Columns {
-        scene: kind,
-        velocity_m_s: velocity,
-        rock_dx_mm: rock,
-        water_dx_mm: water,
-        eos,
+        scene: job.scene.name(),
+        velocity_m_s: c.velocity_m_s,
+        rock_dx_mm: c.rock_dx_mm,
+        water_dx_mm: c.water_dx_mm,
+        eos: c.eos,
         coupling: serde_name(&n.coupling),
-        failure,
+        failure: c.failure,
         kernel: serde_name(&n.kernel),
         cfl: n.cfl,
         end_time_us: job.end_time_us,

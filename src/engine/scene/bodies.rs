@@ -1,0 +1,457 @@
+//! Explicit scenes: materials, moving bodies, fixed walls, probes and the impact geometry,
+//! and the lattice build every template ends in.
+
+use super::{
+    err, finite, positive, serde_name, validate_material, BodyInfo, BodySpec, BuiltScene, Impact,
+    ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin, WallSpec,
+    MM,
+};
+use crate::engine::material::{Material, MaterialSpec};
+use crate::engine::neighbours::Periodic;
+use crate::engine::particles::{Particles, Phase};
+use crate::engine::InputError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Explicit scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodiesScene {
+    pub materials: BTreeMap<String, MaterialSpec>,
+    pub bodies: Vec<BodySpec>,
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+    /// Gravity [m/s²]. Default none.
+    #[serde(default)]
+    pub gravity_m_s2: Option<[f64; 2]>,
+    /// Periodic x-range [mm]. Default none.
+    #[serde(default)]
+    pub periodic_x_mm: Option<[f64; 2]>,
+    #[serde(default)]
+    pub time_origin: TimeOrigin,
+    #[serde(default)]
+    pub impact: Option<ImpactSpec>,
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+}
+
+impl Template for BodiesScene {
+    fn to_bodies(&self) -> Result<BodiesScene, InputError> {
+        Ok(self.clone())
+    }
+
+    /// Zero gravity is written as none.
+    fn canonicalize(&mut self) {
+        if self.gravity_m_s2 == Some([0.0, 0.0]) {
+            self.gravity_m_s2 = None;
+        }
+    }
+
+    /// The fastest body's speed, the first fluid's EOS and the first solid's failure model.
+    fn columns(&self) -> SceneColumns {
+        let speed = self
+            .bodies
+            .iter()
+            .map(|x| x.velocity_m_s[0].hypot(x.velocity_m_s[1]))
+            .fold(0.0, f64::max);
+        let mut eos = None;
+        let mut failure = None;
+        for m in self.materials.values() {
+            match m.resolve() {
+                Ok(MaterialSpec::Fluid(f)) if eos.is_none() => eos = Some(serde_name(&f.eos)),
+                Ok(MaterialSpec::Solid(s)) if failure.is_none() => {
+                    failure = Some(serde_name(&s.failure))
+                }
+                _ => {}
+            }
+        }
+        SceneColumns {
+            velocity_m_s: Some(speed),
+            rock_dx_mm: None,
+            water_dx_mm: None,
+            eos,
+            failure,
+        }
+    }
+}
+
+/// Lattice points of a shape (SI).
+impl Shape {
+    /// Area [mm²] (0 for a malformed shape; validation reports those).
+    pub fn area_mm2(&self) -> f64 {
+        let a = match *self {
+            Shape::Rectangle { x_mm, y_mm } => (x_mm[1] - x_mm[0]) * (y_mm[1] - y_mm[0]),
+            Shape::Disk { radius_mm, .. } => std::f64::consts::PI * radius_mm * radius_mm,
+            Shape::Annulus {
+                inner_radius_mm,
+                outer_radius_mm,
+                ..
+            } => std::f64::consts::PI * (outer_radius_mm.powi(2) - inner_radius_mm.powi(2)),
+        };
+        // An area too large for f64 (1e160 mm × 1e160 mm) is infinite, never zero: the
+        // memory check must refuse it.
+        if a.is_finite() {
+            a.max(0.0)
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+impl BodiesScene {
+    /// Particles the scene will have, from areas and spacings alone (no lattice is built), so
+    /// that a job too large for the machine can be refused before it allocates anything.
+    pub fn particle_estimate(&self) -> f64 {
+        let bodies = self
+            .bodies
+            .iter()
+            .map(|b| b.shape.area_mm2() / (b.spacing_mm * b.spacing_mm));
+        let walls = self.walls.iter().map(|w| {
+            Shape::Rectangle {
+                x_mm: w.x_mm,
+                y_mm: w.y_mm,
+            }
+            .area_mm2()
+                / (w.spacing_mm * w.spacing_mm)
+        });
+        bodies
+            .chain(walls)
+            .map(|n| if n.is_finite() { n } else { f64::INFINITY })
+            .sum()
+    }
+}
+
+fn lattice(shape: &Shape, dx: f64) -> Vec<[f64; 2]> {
+    let mut pts = Vec::new();
+    match *shape {
+        Shape::Rectangle { x_mm, y_mm } => {
+            let (x0, x1, y0, y1) = (x_mm[0] * MM, x_mm[1] * MM, y_mm[0] * MM, y_mm[1] * MM);
+            let nx = ((x1 - x0) / dx + 1e-9).floor() as usize;
+            let ny = ((y1 - y0) / dx + 1e-9).floor() as usize;
+            // Centre the lattice in the rectangle when the size is not a multiple of dx.
+            let ox = x0 + 0.5 * ((x1 - x0) - nx as f64 * dx);
+            let oy = y0 + 0.5 * ((y1 - y0) - ny as f64 * dx);
+            for j in 0..ny {
+                for i in 0..nx {
+                    pts.push([ox + (i as f64 + 0.5) * dx, oy + (j as f64 + 0.5) * dx]);
+                }
+            }
+        }
+        Shape::Disk {
+            center_mm,
+            radius_mm,
+        } => ring(&mut pts, center_mm, -1.0, radius_mm * MM, dx),
+        Shape::Annulus {
+            center_mm,
+            inner_radius_mm,
+            outer_radius_mm,
+        } => ring(
+            &mut pts,
+            center_mm,
+            inner_radius_mm * MM,
+            outer_radius_mm * MM,
+            dx,
+        ),
+    }
+    pts
+}
+
+fn ring(pts: &mut Vec<[f64; 2]>, c: [f64; 2], r_in: f64, r_out: f64, dx: f64) {
+    let (cx, cy) = (c[0] * MM, c[1] * MM);
+    let n = (r_out / dx).ceil() as i64 + 1;
+    for j in -n..=n {
+        for i in -n..=n {
+            let (x, y) = (i as f64 * dx, j as f64 * dx);
+            let r = (x * x + y * y).sqrt();
+            if r >= r_in && r < r_out {
+                pts.push([cx + x, cy + y]);
+            }
+        }
+    }
+}
+
+impl BodiesScene {
+    /// Validate and build particles. `h_factor` gives h = h_factor · Δx per particle.
+    pub fn build(&self, prefix: &str, h_factor: f64) -> Result<BuiltScene, InputError> {
+        let mut material_names = Vec::new();
+        let mut materials = Vec::new();
+        for (name, m) in &self.materials {
+            materials.push(validate_material(&format!("{prefix}.materials.{name}"), m)?);
+            material_names.push(name.clone());
+        }
+        let mat_index = |field: String, name: &str| -> Result<usize, InputError> {
+            material_names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| {
+                    err(
+                        field,
+                        format!(
+                            "unknown material `{name}` (defined: {})",
+                            material_names.join(", ")
+                        ),
+                    )
+                })
+        };
+        if self.bodies.is_empty() {
+            return Err(err(
+                format!("{prefix}.bodies"),
+                "a scene needs at least one body",
+            ));
+        }
+        let mut particles = Particles::default();
+        let mut bodies: Vec<BodyInfo> = Vec::new();
+        let mut add = |name: &str,
+                       field: String,
+                       phase: Phase,
+                       material: usize,
+                       pts: Vec<[f64; 2]>,
+                       dx: f64,
+                       v: [f64; 2],
+                       bodies: &mut Vec<BodyInfo>|
+         -> Result<(), InputError> {
+            if bodies.iter().any(|b| b.name == name) {
+                return Err(err(
+                    format!("{field}.name"),
+                    format!("duplicate body name `{name}`"),
+                ));
+            }
+            if pts.is_empty() {
+                return Err(err(
+                    format!("{field}.spacing_mm"),
+                    format!(
+                        "spacing {} mm is larger than the body: no particle fits",
+                        dx / MM
+                    ),
+                ));
+            }
+            let rho0 = materials[material].rho0();
+            let b = bodies.len() as u16;
+            for p in &pts {
+                particles.push(
+                    p[0],
+                    p[1],
+                    v,
+                    rho0,
+                    dx,
+                    h_factor * dx,
+                    phase,
+                    material as u16,
+                    b,
+                );
+            }
+            bodies.push(BodyInfo {
+                name: name.to_string(),
+                phase,
+                material,
+                spacing: dx,
+                count: pts.len(),
+            });
+            Ok(())
+        };
+        for (k, b) in self.bodies.iter().enumerate() {
+            let f = format!("{prefix}.bodies[{k}]");
+            positive(&format!("{f}.spacing_mm"), b.spacing_mm)?;
+            finite(&format!("{f}.velocity_m_s"), b.velocity_m_s[0])?;
+            finite(&format!("{f}.velocity_m_s"), b.velocity_m_s[1])?;
+            check_shape(&format!("{f}.shape"), &b.shape)?;
+            let m = mat_index(format!("{f}.material"), &b.material)?;
+            let phase = match materials[m] {
+                Material::Fluid(_) => Phase::Fluid,
+                Material::Solid(_) => Phase::Solid,
+            };
+            let v = [b.velocity_m_s[0], b.velocity_m_s[1]];
+            add(
+                &b.name,
+                f,
+                phase,
+                m,
+                lattice(&b.shape, b.spacing_mm * MM),
+                b.spacing_mm * MM,
+                v,
+                &mut bodies,
+            )?;
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            let f = format!("{prefix}.walls[{k}]");
+            positive(&format!("{f}.spacing_mm"), w.spacing_mm)?;
+            let shape = Shape::Rectangle {
+                x_mm: w.x_mm,
+                y_mm: w.y_mm,
+            };
+            check_shape(&f, &shape)?;
+            let m = mat_index(format!("{f}.material"), &w.material)?;
+            add(
+                &w.name,
+                f,
+                Phase::Wall,
+                m,
+                lattice(&shape, w.spacing_mm * MM),
+                w.spacing_mm * MM,
+                [0.0, 0.0],
+                &mut bodies,
+            )?;
+        }
+        let body_index = |field: String, name: &str| -> Result<usize, InputError> {
+            bodies
+                .iter()
+                .position(|b| b.name == name)
+                .ok_or_else(|| err(field, format!("unknown body `{name}`")))
+        };
+        let periodic = match self.periodic_x_mm {
+            None => None,
+            Some([a, b]) => {
+                let f = format!("{prefix}.periodic_x_mm");
+                if !(a.is_finite() && b.is_finite() && b > a) {
+                    return Err(err(f, "must be [x0, x1] with x1 > x0"));
+                }
+                let max_support = particles.props.h.iter().fold(0.0f64, |m, &h| m.max(h)) * 2.0;
+                if (b - a) * MM < 2.0 * max_support {
+                    return Err(err(
+                        f,
+                        format!(
+                            "periodic width {} mm is below twice the kernel support ({:.3} mm)",
+                            b - a,
+                            2.0 * max_support / MM
+                        ),
+                    ));
+                }
+                for i in 0..particles.len() {
+                    let x = particles.state.x[i];
+                    if x < a * MM - 1e-12 || x >= b * MM + 1e-12 {
+                        return Err(err(
+                            f,
+                            format!(
+                                "particle at x = {:.4} mm lies outside the periodic range",
+                                x / MM
+                            ),
+                        ));
+                    }
+                }
+                Some(Periodic {
+                    x0: a * MM,
+                    length: (b - a) * MM,
+                })
+            }
+        };
+        let gravity = match self.gravity_m_s2 {
+            None => [0.0, 0.0],
+            Some(g) => {
+                finite(&format!("{prefix}.gravity_m_s2"), g[0])?;
+                finite(&format!("{prefix}.gravity_m_s2"), g[1])?;
+                g
+            }
+        };
+        let impact = match &self.impact {
+            None => None,
+            Some(s) => {
+                let f = format!("{prefix}.impact");
+                let target = body_index(format!("{f}.target"), &s.target)?;
+                if bodies[target].phase != Phase::Solid {
+                    return Err(err(
+                        format!("{f}.target"),
+                        format!("body `{}` is not a solid", s.target),
+                    ));
+                }
+                let impactor = match &s.impactor {
+                    Some(n) => Some(body_index(format!("{f}.impactor"), n)?),
+                    None => None,
+                };
+                finite(&format!("{f}.axis_x_mm"), s.axis_x_mm)?;
+                finite(&format!("{f}.surface_y_mm"), s.surface_y_mm)?;
+                positive(&format!("{f}.half_width_mm"), s.half_width_mm)?;
+                Some(Impact {
+                    target,
+                    impactor,
+                    axis_x: s.axis_x_mm * MM,
+                    surface_y: s.surface_y_mm * MM,
+                    half_width: s.half_width_mm * MM,
+                })
+            }
+        };
+        let mut probes = Vec::new();
+        for (k, p) in self.probes.iter().enumerate() {
+            let f = format!("{prefix}.probes[{k}]");
+            let body = body_index(format!("{f}.body"), &p.body)?;
+            finite(&format!("{f}.at_mm"), p.at_mm[0])?;
+            finite(&format!("{f}.at_mm"), p.at_mm[1])?;
+            let at = [p.at_mm[0] * MM, p.at_mm[1] * MM];
+            let particle = match p.mode {
+                ProbeMode::Point => None,
+                ProbeMode::Particle => {
+                    let mut best = (f64::MAX, usize::MAX);
+                    for i in 0..particles.len() {
+                        if particles.props.body[i] as usize == body {
+                            let d = (particles.state.x[i] - at[0]).powi(2)
+                                + (particles.state.y[i] - at[1]).powi(2);
+                            if d < best.0 {
+                                best = (d, i);
+                            }
+                        }
+                    }
+                    Some(best.1)
+                }
+            };
+            probes.push(Probe {
+                name: p.name.clone(),
+                body,
+                at,
+                particle,
+            });
+        }
+        Ok(BuiltScene {
+            materials,
+            material_names,
+            bodies,
+            particles,
+            periodic,
+            gravity,
+            time_origin: self.time_origin,
+            impact,
+            probes,
+        })
+    }
+}
+
+fn check_shape(f: &str, s: &Shape) -> Result<(), InputError> {
+    match *s {
+        Shape::Rectangle { x_mm, y_mm } => {
+            for v in x_mm.iter().chain(y_mm.iter()) {
+                finite(f, *v)?;
+            }
+            if x_mm[1] <= x_mm[0] || y_mm[1] <= y_mm[0] {
+                return Err(err(
+                    format!("{f}.rectangle"),
+                    "needs x_mm[1] > x_mm[0] and y_mm[1] > y_mm[0]",
+                ));
+            }
+        }
+        Shape::Disk {
+            center_mm,
+            radius_mm,
+        } => {
+            finite(f, center_mm[0])?;
+            finite(f, center_mm[1])?;
+            positive(&format!("{f}.disk.radius_mm"), radius_mm)?;
+        }
+        Shape::Annulus {
+            center_mm,
+            inner_radius_mm,
+            outer_radius_mm,
+        } => {
+            finite(f, center_mm[0])?;
+            finite(f, center_mm[1])?;
+            positive(&format!("{f}.annulus.outer_radius_mm"), outer_radius_mm)?;
+            if !(inner_radius_mm.is_finite()
+                && inner_radius_mm >= 0.0
+                && inner_radius_mm < outer_radius_mm)
+            {
+                return Err(err(
+                    format!("{f}.annulus.inner_radius_mm"),
+                    "must lie in [0, outer_radius_mm)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}

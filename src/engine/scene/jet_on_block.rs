@@ -1,0 +1,227 @@
+//! The paper's case (Asadi Aghbolaghi & Shafiei 2020, its Fig. 4 and Tables 2–3): a water
+//! column hitting the middle of a granite block that rests on fixed walls under and beside
+//! it. Defaults are the paper's values.
+
+use super::{
+    err, finite, fits, positive, serde_name, validate_fluid, validate_solid, AxisFields,
+    BodiesScene, BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape,
+    Template, TimeOrigin, WallSpec,
+};
+use crate::engine::material::{FluidSpec, MaterialSpec, SolidSpec};
+use crate::engine::InputError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The paper's jet-on-block case. Defaults are the paper's values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JetOnBlock {
+    /// Jet velocity (downwards) [m/s]. Default 885.
+    pub jet_velocity_m_s: f64,
+    /// Jet width [mm]. Default 2.
+    pub jet_width_mm: f64,
+    /// Jet column length [mm]. Default 20.
+    pub jet_length_mm: f64,
+    /// Gap between the jet front and the rock surface at the start [mm]. Default 1.0: more
+    /// than the water–rock kernel support, so nothing interacts before the flight ends.
+    pub standoff_mm: f64,
+    /// Block width [mm]. Default 22.
+    pub block_width_mm: f64,
+    /// Block depth [mm]. Default 5.
+    pub block_depth_mm: f64,
+    /// Water particle spacing [mm]. Default 0.5.
+    pub water_dx_mm: f64,
+    /// Rock (and wall) particle spacing [mm]. Default 0.25.
+    pub rock_dx_mm: f64,
+    /// Water material. Default: water, linear EOS.
+    pub water: FluidSpec,
+    /// Rock material. Default: granite.
+    pub rock: SolidSpec,
+    /// Wall layers under and beside the block. Default: enough to fill the kernel support.
+    pub wall_layers: Option<usize>,
+}
+
+impl Default for JetOnBlock {
+    fn default() -> Self {
+        JetOnBlock {
+            jet_velocity_m_s: 885.0,
+            jet_width_mm: 2.0,
+            jet_length_mm: 20.0,
+            standoff_mm: 1.0,
+            block_width_mm: 22.0,
+            block_depth_mm: 5.0,
+            water_dx_mm: 0.5,
+            rock_dx_mm: 0.25,
+            water: FluidSpec::default(),
+            rock: SolidSpec::default(),
+            wall_layers: None,
+        }
+    }
+}
+
+impl Template for JetOnBlock {
+    fn to_bodies(&self) -> Result<BodiesScene, InputError> {
+        let p = "scene.jet_on_block";
+        for (f, v) in [
+            ("jet_width_mm", self.jet_width_mm),
+            ("jet_length_mm", self.jet_length_mm),
+            ("block_width_mm", self.block_width_mm),
+            ("block_depth_mm", self.block_depth_mm),
+            ("water_dx_mm", self.water_dx_mm),
+            ("rock_dx_mm", self.rock_dx_mm),
+        ] {
+            positive(&format!("{p}.{f}"), v)?;
+        }
+        finite(&format!("{p}.jet_velocity_m_s"), self.jet_velocity_m_s)?;
+        if !(self.standoff_mm.is_finite() && self.standoff_mm >= 0.0) {
+            return Err(err(format!("{p}.standoff_mm"), "must be ≥ 0"));
+        }
+        if self.jet_width_mm > self.block_width_mm {
+            return Err(err(format!("{p}.jet_width_mm"), "wider than the block"));
+        }
+        fits(
+            p,
+            "rock_dx_mm",
+            self.rock_dx_mm,
+            &[
+                ("block_width_mm", self.block_width_mm),
+                ("block_depth_mm", self.block_depth_mm),
+            ],
+        )?;
+        fits(
+            p,
+            "water_dx_mm",
+            self.water_dx_mm,
+            &[
+                ("jet_width_mm", self.jet_width_mm),
+                ("jet_length_mm", self.jet_length_mm),
+            ],
+        )?;
+        validate_fluid(&format!("{p}.water"), &self.water)?;
+        validate_solid(&format!("{p}.rock"), &self.rock)?;
+        let (w, d, dx) = (self.block_width_mm, self.block_depth_mm, self.rock_dx_mm);
+        let jw = self.jet_width_mm;
+        // Support 2h = 3Δx at h = 1.5Δx; 4 layers fill it for h up to 2Δx as well.
+        let layers = self.wall_layers.unwrap_or(4);
+        let lw = layers as f64 * dx;
+        let mut materials = BTreeMap::new();
+        materials.insert("water".to_string(), MaterialSpec::Fluid(self.water.clone()));
+        materials.insert(
+            "granite".to_string(),
+            MaterialSpec::Solid(self.rock.clone()),
+        );
+        let mut walls = vec![WallSpec {
+            name: "floor".into(),
+            material: "granite".into(),
+            x_mm: [-w / 2.0 - lw, w / 2.0 + lw],
+            y_mm: [-d - lw, -d],
+            spacing_mm: dx,
+        }];
+        if layers > 0 {
+            walls.push(WallSpec {
+                name: "left_wall".into(),
+                material: "granite".into(),
+                x_mm: [-w / 2.0 - lw, -w / 2.0],
+                y_mm: [-d, 0.0],
+                spacing_mm: dx,
+            });
+            walls.push(WallSpec {
+                name: "right_wall".into(),
+                material: "granite".into(),
+                x_mm: [w / 2.0, w / 2.0 + lw],
+                y_mm: [-d, 0.0],
+                spacing_mm: dx,
+            });
+        } else {
+            walls.clear();
+        }
+        let s = self.standoff_mm;
+        Ok(BodiesScene {
+            materials,
+            bodies: vec![
+                BodySpec {
+                    name: "jet".into(),
+                    material: "water".into(),
+                    shape: Shape::Rectangle {
+                        x_mm: [-jw / 2.0, jw / 2.0],
+                        y_mm: [s, s + self.jet_length_mm],
+                    },
+                    spacing_mm: self.water_dx_mm,
+                    velocity_m_s: [0.0, -self.jet_velocity_m_s],
+                },
+                BodySpec {
+                    name: "rock".into(),
+                    material: "granite".into(),
+                    shape: Shape::Rectangle {
+                        x_mm: [-w / 2.0, w / 2.0],
+                        y_mm: [-d, 0.0],
+                    },
+                    spacing_mm: dx,
+                    velocity_m_s: [0.0, 0.0],
+                },
+            ],
+            walls,
+            gravity_m_s2: None,
+            periodic_x_mm: None,
+            time_origin: TimeOrigin::Contact,
+            impact: Some(ImpactSpec {
+                target: "rock".into(),
+                impactor: Some("jet".into()),
+                axis_x_mm: 0.0,
+                surface_y_mm: 0.0,
+                half_width_mm: jw / 2.0,
+            }),
+            probes: vec![
+                ProbeSpec {
+                    name: "water_axis".into(),
+                    at_mm: [0.0, s + self.water_dx_mm / 2.0],
+                    body: "jet".into(),
+                    mode: ProbeMode::Particle,
+                },
+                ProbeSpec {
+                    name: "rock_axis".into(),
+                    at_mm: [0.0, -0.5],
+                    body: "rock".into(),
+                    mode: ProbeMode::Particle,
+                },
+            ],
+        })
+    }
+
+    fn canonicalize(&mut self) {
+        self.wall_layers.get_or_insert(4);
+    }
+
+    fn flight_estimate_s(&self) -> f64 {
+        self.standoff_mm * 1e-3 / self.jet_velocity_m_s.abs().max(1e-9)
+    }
+
+    fn axis_fields(&self) -> AxisFields {
+        AxisFields {
+            velocity: Some("jet_velocity_m_s"),
+            resolution: Some(["rock_dx_mm", "water_dx_mm"]),
+            water_eos: Some("water.eos"),
+        }
+    }
+
+    fn columns(&self) -> SceneColumns {
+        SceneColumns {
+            velocity_m_s: Some(self.jet_velocity_m_s),
+            rock_dx_mm: Some(self.rock_dx_mm),
+            water_dx_mm: Some(self.water_dx_mm),
+            eos: Some(serde_name(&self.water.eos)),
+            failure: Some(serde_name(&self.rock.failure)),
+        }
+    }
+
+    fn references(&self) -> References {
+        References {
+            paper: true,
+            exact_1d: false,
+        }
+    }
+
+    fn water_and_rock(&self) -> Option<(&FluidSpec, &SolidSpec)> {
+        Some((&self.water, &self.rock))
+    }
+}
