@@ -3,23 +3,8 @@
 //! Water (paper Table 2): ρ0 = 1000 kg/m³, c0 = 1450 m/s. Granite (Table 3): ρ0 = 2500 kg/m³,
 //! E = 52 GPa, ν = 0.25, σt = 10.7 MPa, σc = 160 MPa.
 
+pub use super::eos::{Eos, EosKind};
 use serde::{Deserialize, Serialize};
-
-/// Water equation of state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum EosKind {
-    /// Morris et al. (1997), paper eq. 12: `p = c0² (ρ − ρ0)`.
-    #[default]
-    Linear,
-    /// Tait (Monaghan 1994): `p = B ((ρ/ρ0)^γ − 1)`, `B = ρ0 c0²/γ`.
-    Tait,
-    /// Mie–Grüneisen with a linear `Us = c0 + s·up` Hugoniot as reference curve
-    /// (e.g. Meyers, *Dynamic Behavior of Materials*, 1994, §5):
-    /// `p = p_H(η) + Γ0 ρ0 (e − e_H(η))`, `η = 1 − ρ0/ρ`,
-    /// `p_H = ρ0 c0² η/(1 − sη)²`, `e_H = p_H η/(2ρ0)`; for η < 0, `p = ρ0 c0² η + Γ0 ρ0 e`.
-    MieGruneisen,
-}
 
 /// A fluid material. Every field defaults to water (paper Table 2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,75 +140,26 @@ pub struct Fluid {
     pub eos: Eos,
 }
 
-/// Equation of state with its constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Eos {
-    Linear,
-    Tait { gamma: f64, b: f64 },
-    MieGruneisen { s: f64, gamma0: f64 },
-}
-
 impl Fluid {
     pub fn from_spec(s: &FluidSpec) -> Fluid {
-        let eos = match s.eos {
-            EosKind::Linear => Eos::Linear,
-            EosKind::Tait => Eos::Tait {
-                gamma: s.tait_gamma,
-                b: s.density_kg_m3 * s.sound_speed_m_s.powi(2) / s.tait_gamma,
-            },
-            EosKind::MieGruneisen => Eos::MieGruneisen {
-                s: s.hugoniot_slope,
-                gamma0: s.gruneisen_gamma0,
-            },
-        };
         Fluid {
             rho0: s.density_kg_m3,
             c0: s.sound_speed_m_s,
-            eos,
+            eos: Eos::from_spec(s),
         }
     }
 
     /// Pressure and sound speed at density ρ and specific internal energy e [J/kg].
     #[inline]
     pub fn pressure_and_sound_speed(&self, rho: f64, e: f64) -> (f64, f64) {
-        let (rho0, c0) = (self.rho0, self.c0);
-        match self.eos {
-            Eos::Linear => (c0 * c0 * (rho - rho0), c0),
-            Eos::Tait { gamma, b } => {
-                let r = rho / rho0;
-                let rg1 = r.powf(gamma - 1.0);
-                (b * (rg1 * r - 1.0), c0 * rg1.sqrt())
-            }
-            Eos::MieGruneisen { s, gamma0 } => {
-                let a = rho0 * c0 * c0;
-                let eta = 1.0 - rho0 / rho;
-                let deta_drho = rho0 / (rho * rho);
-                if eta <= 0.0 {
-                    let p = a * eta + gamma0 * rho0 * e;
-                    let dp_drho = a * deta_drho;
-                    let c2 = dp_drho + p / (rho * rho) * gamma0 * rho0;
-                    (p, c2.max(0.01 * c0 * c0).sqrt())
-                } else {
-                    // Keep away from the pole at sη = 1 (a compression far outside water's range).
-                    let eta = eta.min(0.9 / s);
-                    let d = 1.0 - s * eta;
-                    let ph = a * eta / (d * d);
-                    let eh = ph * eta / (2.0 * rho0);
-                    let dph = a * (1.0 + s * eta) / (d * d * d);
-                    let deh = (dph * eta + ph) / (2.0 * rho0);
-                    let p = ph + gamma0 * rho0 * (e - eh);
-                    let dp_drho = (dph - gamma0 * rho0 * deh) * deta_drho;
-                    let c2 = dp_drho + p / (rho * rho) * gamma0 * rho0;
-                    (p, c2.max(0.01 * c0 * c0).sqrt())
-                }
-            }
-        }
+        self.eos
+            .pressure_and_sound_speed(self.rho0, self.c0, rho, e)
     }
 
     /// Whether pressure depends on internal energy (the energy equation must then be integrated
     /// for the pressure, not only for the energy budget).
     pub fn needs_energy(&self) -> bool {
-        matches!(self.eos, Eos::MieGruneisen { .. })
+        self.eos.needs_energy()
     }
 }
 
@@ -327,19 +263,10 @@ impl Material {
     /// barotropic equation of state (for the energy budget). Mie–Grüneisen fluids carry their
     /// energy in `e` and return 0 here.
     pub fn compression_energy(&self, rho: f64) -> f64 {
-        let lin = |c2: f64, rho0: f64| c2 * ((rho / rho0).ln() + rho0 / rho - 1.0);
         match self {
-            Material::Solid(s) => lin(s.bulk / s.rho0, s.rho0),
-            Material::Fluid(f) => match f.eos {
-                Eos::Linear => lin(f.c0 * f.c0, f.rho0),
-                Eos::Tait { gamma, b } => {
-                    let r0 = f.rho0;
-                    b * ((rho.powf(gamma - 1.0) / r0.powf(gamma) - 1.0 / r0) / (gamma - 1.0)
-                        + 1.0 / rho
-                        - 1.0 / r0)
-                }
-                Eos::MieGruneisen { .. } => 0.0,
-            },
+            // The linear EOS's energy with c² = K/ρ0.
+            Material::Solid(s) => s.bulk / s.rho0 * ((rho / s.rho0).ln() + s.rho0 / rho - 1.0),
+            Material::Fluid(f) => f.eos.compression_energy(f.rho0, f.c0, rho),
         }
     }
 }
@@ -358,7 +285,7 @@ mod tests {
 
     #[test]
     fn eos_reference_state_and_sound_speed() {
-        for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
+        for &eos in EosKind::ALL {
             let f = Fluid::from_spec(&FluidSpec {
                 eos,
                 ..Default::default()

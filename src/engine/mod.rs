@@ -6,6 +6,7 @@
 
 pub mod damage;
 pub mod diagnostics;
+pub mod eos;
 pub mod estimate;
 pub mod guards;
 pub mod job;

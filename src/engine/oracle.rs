@@ -12,7 +12,8 @@
 //!
 //! At 885 m/s on granite: linear 1.449 GPa, Tait 2.045 GPa, Mie–Grüneisen (s = 2) 2.08 GPa.
 
-use super::material::{Eos, Fluid, Solid};
+use super::eos::bisect;
+use super::material::{Fluid, Solid};
 
 /// The exact state behind the two waves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,37 +30,10 @@ pub struct ImpactSolution {
     pub solid_wave_speed_m_s: f64,
 }
 
-fn bisect(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let fa = f(a);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        let fm = f(m);
-        if (fm > 0.0) == (fa > 0.0) {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
-}
-
-/// Shock speed Us for a particle-velocity jump `up` into fluid at rest.
+/// Shock speed Us for a particle-velocity jump `up` into fluid at rest (each EOS's own
+/// Rankine–Hugoniot jump, `src/engine/eos/`).
 pub fn shock_speed(fluid: &Fluid, up: f64) -> f64 {
-    let (rho0, c0) = (fluid.rho0, fluid.c0);
-    match fluid.eos {
-        Eos::Linear => 0.5 * (up + (up * up + 4.0 * c0 * c0).sqrt()),
-        Eos::MieGruneisen { s, .. } => c0 + s * up,
-        Eos::Tait { .. } => {
-            if up <= 0.0 {
-                return c0;
-            }
-            let g = |us: f64| {
-                let rho1 = rho0 * us / (us - up);
-                fluid.pressure_and_sound_speed(rho1, 0.0).0 - rho0 * us * up
-            };
-            bisect(up * (1.0 + 1e-9), up + 100.0 * c0, g)
-        }
-    }
+    fluid.eos.shock_speed(fluid, up)
 }
 
 /// Solve the plane impact of `fluid` at `velocity` on `solid`.
@@ -105,7 +79,7 @@ mod tests {
     #[test]
     fn acoustic_limit_and_linear_closed_form() {
         let g = Solid::from_spec(&SolidSpec::default());
-        for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
+        for &eos in EosKind::ALL {
             let w = water(eos);
             let v = 0.01;
             let p = plane_impact(&w, &g, v).pressure_pa;

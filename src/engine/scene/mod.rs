@@ -323,20 +323,7 @@ fn finite(field: &str, v: f64) -> Result<(), InputError> {
 pub fn validate_fluid(path: &str, f: &FluidSpec) -> Result<(), InputError> {
     positive(&format!("{path}.density_kg_m3"), f.density_kg_m3)?;
     positive(&format!("{path}.sound_speed_m_s"), f.sound_speed_m_s)?;
-    if !(f.tait_gamma.is_finite() && f.tait_gamma > 1.0) {
-        return Err(err(
-            format!("{path}.tait_gamma"),
-            format!("must be > 1, got {}", f.tait_gamma),
-        ));
-    }
-    positive(&format!("{path}.hugoniot_slope"), f.hugoniot_slope)?;
-    if !(f.gruneisen_gamma0.is_finite() && f.gruneisen_gamma0 >= 0.0) {
-        return Err(err(
-            format!("{path}.gruneisen_gamma0"),
-            format!("must be ≥ 0, got {}", f.gruneisen_gamma0),
-        ));
-    }
-    Ok(())
+    super::eos::Eos::validate_parameters(f, path)
 }
 
 /// Check a solid's parameters.
