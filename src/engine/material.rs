@@ -3,6 +3,7 @@
 //! Water (paper Table 2): ρ0 = 1000 kg/m³, c0 = 1450 m/s. Granite (Table 3): ρ0 = 2500 kg/m³,
 //! E = 52 GPa, ν = 0.25, σt = 10.7 MPa, σc = 160 MPa.
 
+pub use super::damage::FailureSpec;
 pub use super::eos::{Eos, EosKind};
 use serde::{Deserialize, Serialize};
 
@@ -38,21 +39,6 @@ impl Default for FluidSpec {
             gruneisen_gamma0: 0.11,
         }
     }
-}
-
-/// Failure (damage) model of a solid.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum FailureSpec {
-    /// Never fails (elastic).
-    None,
-    /// Mohr–Coulomb with tension cut-off, see [`crate::engine::damage::MohrCoulomb`].
-    #[default]
-    MohrCoulomb,
-    /// Rate-dependent flaw-activation damage (Grady & Kipp 1980 in the form of Benz & Asphaug
-    /// 1995) driven by the Mohr–Coulomb loading function, see
-    /// [`crate::engine::damage::GradyKipp`].
-    GradyKipp,
 }
 
 /// A solid material. Every field defaults to granite (paper Table 3).

@@ -79,6 +79,10 @@ pub struct Particles {
     pub state: State,
     /// Scalar damage D in [0, 1]; D = 1 is a failed particle.
     pub damage: Vec<f64>,
+    /// The damage models' per-particle history values, `stride` per particle (the largest
+    /// [`crate::engine::damage::DamageModel::history_len`] of the scene's models; empty when
+    /// no model keeps any). Allocated and used by [`crate::engine::scheme::Scheme::damage_step`].
+    pub damage_history: Vec<f64>,
 }
 
 impl Particles {

@@ -11,7 +11,7 @@ use super::lanes::Lanes;
 use super::material::Material;
 use super::neighbours::CellGrid;
 use super::particles::{resize_zeroed, Particles, Phase, Props, State};
-use super::terms::antoci2007_interface_stress::InterfaceStress;
+use super::terms::antoci2007_interface_stress::{self, InterfaceStress};
 use super::terms::continuity::Continuity;
 use super::terms::gray2001_artificial_stress::ArtificialStress;
 use super::terms::hooke_jaumann;
@@ -251,23 +251,33 @@ impl Scheme {
         }
     }
 
-    /// Damage between steps: each intact solid's model advances its damage from the stress it
-    /// would carry intact, `σ = −p I + S`; a particle that fails drops its deviatoric stress.
-    pub fn damage_step(&self, props: &Props, s: &mut State, damage: &mut [f64], dt: f64) {
+    /// Damage between steps: each intact solid's model advances its damage (and its own
+    /// history values, `history`, sized here on the first call) from the stress it would
+    /// carry intact, `σ = −p I + S`; a particle that fails drops its deviatoric stress.
+    pub fn damage_step(
+        &self,
+        props: &Props,
+        s: &mut State,
+        damage: &mut [f64],
+        history: &mut Vec<f64>,
+        dt: f64,
+    ) {
         if self.damage.iter().all(Option::is_none) {
             return;
         }
+        let stride = self
+            .damage
+            .iter()
+            .flatten()
+            .map(|m| m.history_len())
+            .max()
+            .unwrap_or(0);
+        resize_zeroed(history, damage.len() * stride, 0.0);
         let (rho, e) = (&s.rho, &s.e);
-        (
-            damage.par_iter_mut(),
-            s.sxx.par_iter_mut(),
-            s.sxy.par_iter_mut(),
-            s.syy.par_iter_mut(),
-            s.szz.par_iter_mut(),
-        )
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, (dmg, sxx, sxy, syy, szz))| {
+        let step =
+            |i: usize,
+             (dmg, sxx, sxy, syy, szz): (&mut f64, &mut f64, &mut f64, &mut f64, &mut f64),
+             hist: &mut [f64]| {
                 if props.phase[i] != Phase::Solid || *dmg >= 1.0 {
                     return;
                 }
@@ -282,57 +292,35 @@ impl Scheme {
                     xy: *sxy,
                     zz: -p + *szz,
                 };
-                *dmg = model.update(&st, *dmg, dt);
+                *dmg = model.update(&st, *dmg, &mut hist[..model.history_len()], dt);
                 if *dmg >= 1.0 {
                     (*sxx, *sxy, *syy, *szz) = (0.0, 0.0, 0.0, 0.0);
                 }
-            });
+            };
+        let columns = (
+            damage.par_iter_mut(),
+            s.sxx.par_iter_mut(),
+            s.sxy.par_iter_mut(),
+            s.syy.par_iter_mut(),
+            s.szz.par_iter_mut(),
+        );
+        if stride == 0 {
+            columns
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, t)| step(i, t, &mut []));
+        } else {
+            (columns.into_par_iter(), history.par_chunks_mut(stride))
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, (t, h))| step(i, t, h));
+        }
     }
 
     /// Interface ghost stresses of fluid particles (eqs. 14–16), when the coupling needs them.
     fn interface_ghosts(&self, parts: &Particles, s: &State, grid: &CellGrid, d: &mut Derived) {
-        if !self.interface {
-            return;
-        }
-        let props = &parts.props;
-        let kernel = self.kernel;
-        let (sxx, syy, sxy, p) = (&d.sxx, &d.syy, &d.sxy, &d.p);
-        let ghosts: Vec<(f64, f64, f64)> = (0..s.len())
-            .into_par_iter()
-            .map(|b| {
-                if props.phase[b] != Phase::Fluid {
-                    return (0.0, 0.0, 0.0);
-                }
-                let (mut nxx, mut nyy, mut nxy, mut den) = (0.0, 0.0, 0.0, 0.0);
-                grid.for_each_candidate(b, &s.x, &s.y, |c| {
-                    if props.phase[c] != Phase::Solid {
-                        return;
-                    }
-                    let dx = grid.dx(s.x[b], s.x[c]);
-                    let dy = s.y[b] - s.y[c];
-                    let r2 = dx * dx + dy * dy;
-                    let h = 0.5 * (props.h[b] + props.h[c]);
-                    let rs = Kernel::SUPPORT * h;
-                    if r2 >= rs * rs {
-                        return;
-                    }
-                    let wv = kernel.w(r2.sqrt(), h) * props.mass[c] / s.rho[c];
-                    nxx += wv * sxx[c];
-                    nyy += wv * syy[c];
-                    nxy += wv * sxy[c];
-                    den += wv;
-                });
-                if den > 0.0 {
-                    (-2.0 * p[b] - nxx / den, -2.0 * p[b] - nyy / den, nxy / den)
-                } else {
-                    (-p[b], -p[b], 0.0)
-                }
-            })
-            .collect();
-        for (b, g) in ghosts.into_iter().enumerate() {
-            d.gxx[b] = g.0;
-            d.gyy[b] = g.1;
-            d.gxy[b] = g.2;
+        if self.interface {
+            antoci2007_interface_stress::ghost_stresses(&parts.props, s, grid, self.kernel, d);
         }
     }
 
@@ -723,5 +711,87 @@ impl Default for Within {
             dx: [0.0; CHUNK],
             dy: [0.0; CHUNK],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::damage::DamageModel;
+    use crate::engine::material::{Solid, SolidSpec};
+
+    /// Fails a particle after its second loaded step, counting in its history values.
+    struct Toy;
+
+    impl DamageModel for Toy {
+        fn name(&self) -> &'static str {
+            "toy"
+        }
+        fn history_len(&self) -> usize {
+            2
+        }
+        fn update(&self, stress: &Stress, damage: f64, history: &mut [f64], _dt: f64) -> f64 {
+            assert_eq!(history.len(), 2);
+            history[1] += 1.0;
+            if stress.yy > 0.0 {
+                history[0] += 1.0;
+            }
+            if history[0] >= 2.0 {
+                1.0
+            } else {
+                damage
+            }
+        }
+    }
+
+    /// A model's history values are allocated, kept per particle between steps and seen by
+    /// nothing else; a failed particle is not updated again.
+    #[test]
+    fn damage_models_keep_their_own_history_per_particle() {
+        let solid = Material::Solid(Solid::from_spec(&SolidSpec::default()));
+        let mut scheme = Scheme::assemble(
+            std::slice::from_ref(&solid),
+            [false, true, false],
+            &Numerics::default(),
+            [0.0, 0.0],
+        );
+        scheme.damage[0] = Some(Box::new(Toy));
+        let mut parts = Particles::default();
+        for k in 0..3 {
+            parts.push(
+                k as f64,
+                0.0,
+                [0.0, 0.0],
+                solid.rho0(),
+                1.0,
+                1.5,
+                Phase::Solid,
+                0,
+                0,
+            );
+        }
+        // Particle 1 in tension (σyy > 0), the others unloaded.
+        parts.state.syy[1] = 1e5;
+        let props = parts.props.clone();
+        for _ in 0..3 {
+            scheme.damage_step(
+                &props,
+                &mut parts.state,
+                &mut parts.damage,
+                &mut parts.damage_history,
+                1e-9,
+            );
+        }
+        assert_eq!(parts.damage, vec![0.0, 1.0, 0.0]);
+        // Particle 1 failed on its second step and was not updated on the third.
+        assert_eq!(
+            parts.damage_history,
+            vec![0.0, 3.0, 2.0, 2.0, 0.0, 3.0],
+            "[loaded, steps] per particle"
+        );
+        assert_eq!(
+            parts.state.syy[1], 0.0,
+            "a failed particle drops its deviatoric stress"
+        );
     }
 }

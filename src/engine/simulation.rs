@@ -385,7 +385,13 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         if steps.is_multiple_of(num.guard_every_steps) {
             guards.check(&parts, &grid, monitor.energy_growth(), t)?;
         }
-        scheme.damage_step(props, &mut parts.state, &mut parts.damage, dt);
+        scheme.damage_step(
+            props,
+            &mut parts.state,
+            &mut parts.damage,
+            &mut parts.damage_history,
+            dt,
+        );
     }
     let wall = started.elapsed().as_secs_f64();
     let tc = t_contact.unwrap_or(0.0);

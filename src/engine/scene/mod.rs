@@ -351,35 +351,7 @@ pub fn validate_solid(path: &str, s: &SolidSpec) -> Result<(), InputError> {
             "must be smaller than compressive_strength_pa for a brittle solid",
         ));
     }
-    if let Some(phi) = s.friction_angle_deg {
-        if !(0.0..90.0).contains(&phi) {
-            return Err(err(
-                format!("{path}.friction_angle_deg"),
-                format!("must lie in [0, 90), got {phi}"),
-            ));
-        }
-    }
-    if !(s.weibull_modulus.is_finite() && s.weibull_modulus >= 1.0) {
-        return Err(err(
-            format!("{path}.weibull_modulus"),
-            format!("must be ≥ 1, got {}", s.weibull_modulus),
-        ));
-    }
-    positive(
-        &format!("{path}.flaw_reference_volume_m3"),
-        s.flaw_reference_volume_m3,
-    )?;
-    if let Some(k) = s.weibull_k_per_m3 {
-        positive(&format!("{path}.weibull_k_per_m3"), k)?;
-    }
-    let f = s.crack_speed_fraction;
-    if !(f.is_finite() && f > 0.0 && f <= 1.0) {
-        return Err(err(
-            format!("{path}.crack_speed_fraction"),
-            format!("must lie in (0, 1] (cracks do not outrun the P wave), got {f}"),
-        ));
-    }
-    Ok(())
+    super::damage::validate_parameters(s, path)
 }
 
 fn validate_material(path: &str, m: &MaterialSpec) -> Result<Material, InputError> {

@@ -16,8 +16,11 @@
 //! (`m_a m_b` times the same bracket), which the paper leaves unstated: this keeps
 //! Newton's third law and exact momentum conservation.
 
-use super::{Col, Contrib, Lanes, Pair, PairTerm};
-use crate::engine::particles::Phase;
+use super::{Col, Contrib, Derived, Lanes, Pair, PairTerm};
+use crate::engine::kernel::Kernel;
+use crate::engine::neighbours::CellGrid;
+use crate::engine::particles::{Phase, Props, State};
+use rayon::prelude::*;
 
 #[derive(Debug, Clone)]
 pub struct InterfaceStress;
@@ -45,5 +48,48 @@ impl PairTerm for InterfaceStress {
         };
         c.ax = c.ax + k * (txx * p.gx + txy * p.gy);
         c.ay = c.ay + k * (txy * p.gx + tyy * p.gy);
+    }
+}
+
+/// The ghost stress σ̃ of every fluid particle (eqs. 14–16, see the module docs) into
+/// `d.gxx, d.gyy, d.gxy`, from the solids within its kernel support (`grid` built for `s`).
+pub fn ghost_stresses(props: &Props, s: &State, grid: &CellGrid, kernel: Kernel, d: &mut Derived) {
+    let (sxx, syy, sxy, p) = (&d.sxx, &d.syy, &d.sxy, &d.p);
+    let ghosts: Vec<(f64, f64, f64)> = (0..s.len())
+        .into_par_iter()
+        .map(|b| {
+            if props.phase[b] != Phase::Fluid {
+                return (0.0, 0.0, 0.0);
+            }
+            let (mut nxx, mut nyy, mut nxy, mut den) = (0.0, 0.0, 0.0, 0.0);
+            grid.for_each_candidate(b, &s.x, &s.y, |c| {
+                if props.phase[c] != Phase::Solid {
+                    return;
+                }
+                let dx = grid.dx(s.x[b], s.x[c]);
+                let dy = s.y[b] - s.y[c];
+                let r2 = dx * dx + dy * dy;
+                let h = 0.5 * (props.h[b] + props.h[c]);
+                let rs = Kernel::SUPPORT * h;
+                if r2 >= rs * rs {
+                    return;
+                }
+                let wv = kernel.w(r2.sqrt(), h) * props.mass[c] / s.rho[c];
+                nxx += wv * sxx[c];
+                nyy += wv * syy[c];
+                nxy += wv * sxy[c];
+                den += wv;
+            });
+            if den > 0.0 {
+                (-2.0 * p[b] - nxx / den, -2.0 * p[b] - nyy / den, nxy / den)
+            } else {
+                (-p[b], -p[b], 0.0)
+            }
+        })
+        .collect();
+    for (b, g) in ghosts.into_iter().enumerate() {
+        d.gxx[b] = g.0;
+        d.gyy[b] = g.1;
+        d.gxy[b] = g.2;
     }
 }

@@ -1,0 +1,221 @@
+//! Brittle damage: one interface, [`DamageModel`]; each model is one file (its law, the
+//! check of its parameters, the per-particle history it keeps) plus one line in the
+//! `failure_models!` list below, which makes it a value of [`FailureSpec`]
+//! (`"failure": "<name>"` in a solid).
+//!
+//! Convention: tension positive. A particle's damage D ∈ [0, 1] scales what it carries
+//! (see [`effective_stress`]): D = 1 means no tension and no deviatoric stress.
+
+mod grady_kipp;
+mod mohr_coulomb;
+
+pub use grady_kipp::GradyKipp;
+pub use mohr_coulomb::MohrCoulomb;
+
+use super::material::{Solid, SolidSpec};
+use super::InputError;
+use serde::{Deserialize, Serialize};
+
+/// Full Cauchy stress of a plane-strain particle (tension positive) [Pa].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stress {
+    pub xx: f64,
+    pub yy: f64,
+    pub xy: f64,
+    pub zz: f64,
+}
+
+impl Stress {
+    /// Largest and smallest principal stress (σ1 ≥ σ3) including the out-of-plane σzz.
+    pub fn principal_extremes(&self) -> (f64, f64) {
+        let m = 0.5 * (self.xx + self.yy);
+        let r = (0.25 * (self.xx - self.yy).powi(2) + self.xy * self.xy).sqrt();
+        let (a, b) = (m + r, m - r);
+        (a.max(self.zz), b.min(self.zz))
+    }
+}
+
+/// A damage law: given the stress a particle would carry intact, its damage so far and its
+/// own history values, return its new damage after a step of length `dt`.
+pub trait DamageModel: Send + Sync {
+    fn name(&self) -> &'static str;
+
+    /// How many history values (f64, starting at 0) each particle of this model keeps
+    /// between steps beside its damage (a plastic strain, an activated-flaw count, ...). The
+    /// simulation allocates them; only the model reads and writes them. Default 0.
+    fn history_len(&self) -> usize {
+        0
+    }
+
+    /// The new damage; `history` holds this particle's [`DamageModel::history_len`] values.
+    fn update(&self, stress: &Stress, damage: f64, history: &mut [f64], dt: f64) -> f64;
+}
+
+/// How a registered model is made from a resolved solid, and the check of its parameters.
+pub trait FailureLaw: DamageModel + Sized + 'static {
+    fn from_solid(s: &Solid) -> Self;
+
+    /// Check the spec's parameters this model uses (`path` is the solid's field path).
+    fn validate(_s: &SolidSpec, _path: &str) -> Result<(), InputError> {
+        Ok(())
+    }
+}
+
+/// The registered damage models, `Variant(Type)`, one line each; the first is the default
+/// (a model's serde name is its variant's `snake_case`; `none` is the elastic solid).
+macro_rules! failure_models {
+    ($(#[$d0:meta])* $v0:ident($t0:ty), $( $(#[$doc:meta])* $variant:ident($ty:ty), )*) => {
+        /// Failure (damage) model of a solid.
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+        #[serde(rename_all = "snake_case", deny_unknown_fields)]
+        pub enum FailureSpec {
+            /// Never fails (elastic).
+            None,
+            $(#[$d0])*
+            #[default]
+            $v0,
+            $( $(#[$doc])* $variant, )*
+        }
+
+        /// Build the damage model of a solid, `None` for an elastic solid.
+        pub fn model_for(solid: &Solid) -> Option<Box<dyn DamageModel>> {
+            match solid.failure {
+                FailureSpec::None => None,
+                FailureSpec::$v0 => Some(Box::new(<$t0>::from_solid(solid))),
+                $( FailureSpec::$variant => Some(Box::new(<$ty>::from_solid(solid))), )*
+            }
+        }
+
+        /// Check the parameters of every model, not only the chosen one's: a study may
+        /// switch the solid's `failure` through its parameters.
+        pub fn validate_parameters(s: &SolidSpec, path: &str) -> Result<(), InputError> {
+            <$t0>::validate(s, path)?;
+            $( <$ty>::validate(s, path)?; )*
+            Ok(())
+        }
+    };
+}
+
+failure_models! {
+    /// Mohr–Coulomb with tension cut-off, see [`MohrCoulomb`].
+    MohrCoulomb(MohrCoulomb),
+    /// Rate-dependent flaw-activation damage (Grady & Kipp 1980 in the form of Benz & Asphaug
+    /// 1995) driven by the Mohr–Coulomb loading function, see [`GradyKipp`].
+    GradyKipp(GradyKipp),
+}
+
+/// What a damaged particle carries: `p_eff = p` in compression and `(1 − D) p` in tension,
+/// `S_eff = (1 − D) S`.
+#[inline]
+pub fn effective_stress(p: f64, d: f64) -> (f64, f64) {
+    let keep = 1.0 - d;
+    (if p >= 0.0 { p } else { keep * p }, keep)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uni(sigma: f64) -> Stress {
+        Stress {
+            xx: 0.0,
+            yy: sigma,
+            xy: 0.0,
+            zz: 0.0,
+        }
+    }
+
+    #[test]
+    fn envelope_passes_through_both_uniaxial_strengths() {
+        let mc = MohrCoulomb::new(10.7e6, 160e6, None);
+        assert!(!mc.fails(&uni(10.6e6)));
+        assert!(mc.fails(&uni(10.8e6)));
+        assert!(!mc.fails(&uni(-159e6)));
+        assert!(mc.fails(&uni(-161e6)));
+        // Confinement strengthens: σ3 = −200 MPa with σ1 = −30 MPa holds.
+        let confined = Stress {
+            xx: -30e6,
+            yy: -200e6,
+            xy: 0.0,
+            zz: -30e6,
+        };
+        assert!(!mc.fails(&confined));
+        // Pure shear τ fails at τ where τ/σt + τ/σc = 1.
+        let tau = 1.0 / (1.0 / 10.7e6 + 1.0 / 160e6);
+        assert!(!mc.fails(&Stress {
+            xx: 0.0,
+            yy: 0.0,
+            xy: 0.99 * tau,
+            zz: 0.0
+        }));
+        assert!(mc.fails(&Stress {
+            xx: 0.0,
+            yy: 0.0,
+            xy: 1.01 * tau,
+            zz: 0.0
+        }));
+    }
+
+    /// Constant strain rate: the update must converge to the closed form
+    /// `D = 36π k c_g³ ε̇^m t^(m+3)/(m+3)³`; holding the load keeps damaging, unloading stops it.
+    #[test]
+    fn grady_kipp_matches_constant_rate_closed_form() {
+        let g = crate::engine::material::Solid::from_spec(&Default::default());
+        let gk = GradyKipp::from_solid(&g);
+        let m = gk.m;
+        let k = g.weibull_k;
+        for rate in [1e4_f64, 1e5, 1e6] {
+            let exact = |t: f64| {
+                36.0 * std::f64::consts::PI
+                    * k
+                    * g.crack_speed.powi(3)
+                    * rate.powf(m)
+                    * t.powf(m + 3.0)
+                    / (m + 3.0).powi(3)
+            };
+            let t_half = (0.5 / exact(1.0)).powf(1.0 / (m + 3.0));
+            let steps = 4000;
+            let dt = t_half / steps as f64;
+            let mut d = 0.0;
+            for n in 1..=steps {
+                let t = (n as f64 - 0.5) * dt;
+                d = gk.update(&uni(g.youngs * rate * t), d, &mut [], dt);
+            }
+            assert!((d - 0.5).abs() < 2e-3, "rate {rate}: D = {d}");
+            let sigma_f = g.youngs * rate * t_half;
+            assert!(sigma_f > g.tensile, "rate {rate}: {sigma_f}");
+            // Unloaded to hydrostatic compression (F < 0): no further damage.
+            let hydro = Stress {
+                xx: -50e6,
+                yy: -50e6,
+                xy: 0.0,
+                zz: -50e6,
+            };
+            assert_eq!(gk.update(&hydro, d, &mut [], dt), d);
+            // Held: keeps growing.
+            assert!(gk.update(&uni(g.youngs * rate * t_half), d, &mut [], dt) > d);
+        }
+        // Static calibration: the reference specimen's weakest flaw sits at σt.
+        let n_at_st = k * (g.tensile / g.youngs).powf(m) * 6.2e-5;
+        assert!((n_at_st - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn grady_kipp_equivalent_strain_is_tensile_strain_in_uniaxial_tension() {
+        let g = crate::engine::material::Solid::from_spec(&Default::default());
+        let gk = GradyKipp::from_solid(&g);
+        let e = gk.equivalent_strain(&uni(5e6));
+        assert!((e - 5e6 / g.youngs).abs() < 1e-12 * e);
+        // Uniaxial compression at σc sits on the static envelope as σt does in tension.
+        let c = gk.equivalent_strain(&uni(-160e6));
+        assert!((c - g.tensile / g.youngs).abs() < 1e-12);
+    }
+
+    #[test]
+    fn given_friction_angle_keeps_compressive_strength() {
+        let mc = MohrCoulomb::new(10.7e6, 160e6, Some(45.0));
+        assert!(!mc.fails(&uni(-159e6)));
+        assert!(mc.fails(&uni(-161e6)));
+        assert!(mc.fails(&uni(10.8e6)));
+    }
+}
