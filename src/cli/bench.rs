@@ -15,7 +15,8 @@
 //! peak reset, so it holds the process's baseline and that run's own need.
 
 use super::table::{num, render};
-use super::{out, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{out, Format, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::engine::estimate::estimate;
 use crate::engine::job::{Job, Numerics, OutputSpec};
 use crate::engine::scene::SceneSpec;
@@ -198,7 +199,7 @@ fn peak_rss() -> Option<f64> {
         .map(|kb| kb * 1024.0)
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = if a.threads.is_empty() {
         if all > 1 {
@@ -211,13 +212,13 @@ pub fn run(a: Args) -> i32 {
     };
     for &t in &threads {
         if let Err(e) = super::check_threads("--threads", t) {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     }
     if a.repeat == 0 {
-        eprintln!("error: --repeat: must be at least 1");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(
+            "--repeat: must be at least 1".to_string(),
+        ));
     }
     let header: Vec<String> = [
         "case",
@@ -245,8 +246,7 @@ pub fn run(a: Args) -> i32 {
         match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
             Ok(p) => pools.push(p),
             Err(e) => {
-                eprintln!("error: cannot start {t} threads: {e}");
-                return EXIT_BAD_INPUT;
+                return Err(CliError::BadInput(format!("cannot start {t} threads: {e}")));
             }
         }
     }
@@ -274,8 +274,7 @@ pub fn run(a: Args) -> i32 {
                 let r = match pools[k].install(|| engine::run_job(&j, &mut |_| {})) {
                     Ok(r) => r,
                     Err(e) => {
-                        eprintln!("error: {name}: {e}");
-                        return EXIT_FAILED;
+                        return Err(CliError::Failed(format!("{name}: {e}")));
                     }
                 };
                 if rep == 0 {
@@ -357,23 +356,23 @@ pub fn run(a: Args) -> i32 {
                 }))
                 .expect("serialises"),
             ) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Csv => {
             if let Err(code) = out::print(&super::table::csv(&header, &rows)) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Table => {
             if let Err(code) = out::print(&render(&header, &rows)) {
-                return code;
+                return Ok(code);
             }
             if let Err(code) = out::println(&format!(
                 "cores: {all}; pair loop: {lanes}; fastest of {} run(s) per row",
                 a.repeat
             )) {
-                return code;
+                return Ok(code);
             }
             if let Some(b) = per_particle {
                 if let Err(code) = out::println(&format!(
@@ -381,10 +380,10 @@ pub fn run(a: Args) -> i32 {
                      the larger of its rows' first-run peaks)",
                     num(b)
                 )) {
-                    return code;
+                    return Ok(code);
                 }
             }
         }
     }
-    EXIT_OK
+    Ok(EXIT_OK)
 }

@@ -2,7 +2,8 @@
 //! transaction per shard, deduplicated by job key; merging twice changes nothing. A results
 //! folder stands for all of its shards.
 
-use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{CliError, CliResult};
+use super::{EXIT_FAILED, EXIT_OK};
 use crate::store::Store;
 use crate::study::slurm;
 use std::path::PathBuf;
@@ -17,28 +18,26 @@ pub struct Args {
     pub db: PathBuf,
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     // Every path is checked before the store is touched.
     let mut files = Vec::new();
     for p in &a.shards {
         if p.is_dir() {
             let found = slurm::shards(p);
             if found.is_empty() {
-                eprintln!(
-                    "error: {}: no shards/task-*.sqlite in this folder",
+                return Err(CliError::BadInput(format!(
+                    "{}: no shards/task-*.sqlite in this folder",
                     p.display()
-                );
-                return EXIT_BAD_INPUT;
+                )));
             }
             files.extend(found.into_iter().map(|(_, f)| f));
         } else if p.is_file() {
             files.push(p.clone());
         } else {
-            eprintln!(
-                "error: {}: no such shard file or results folder",
+            return Err(CliError::BadInput(format!(
+                "{}: no such shard file or results folder",
                 p.display()
-            );
-            return EXIT_BAD_INPUT;
+            )));
         }
     }
     // The same file by any name: path, symlink or hard link (same device and inode).
@@ -50,11 +49,10 @@ pub fn run(a: Args) -> i32 {
         }
     };
     if files.iter().any(|f| same_file(f, &a.db)) {
-        eprintln!(
-            "error: {}: a store cannot be merged into itself",
+        return Err(CliError::BadInput(format!(
+            "{}: a store cannot be merged into itself",
             a.db.display()
-        );
-        return EXIT_BAD_INPUT;
+        )));
     }
     // Every shard's contents are checked before the store is created or changed.
     let mut checked = Vec::new();
@@ -66,16 +64,14 @@ pub fn run(a: Args) -> i32 {
         match Store::check_shard(f) {
             Ok(c) => checked.push(Some(c)),
             Err(e) => {
-                eprintln!("error: {e}");
-                eprintln!("nothing merged; {} left as it was", a.db.display());
-                return EXIT_BAD_INPUT;
+                return Err(CliError::BadInput(format!(
+                    "{e}\nnothing merged; {} left as it was",
+                    a.db.display()
+                )));
             }
         }
     }
-    let mut store = match Store::open(&a.db) {
-        Ok(s) => s,
-        Err(e) => return super::store_exit(&e),
-    };
+    let mut store = Store::open(&a.db)?;
     let (mut ins, mut rep, mut dup, mut kept, mut unf) = (0, 0, 0, 0, 0);
     let mut conflicts = Vec::new();
     for (f, shard) in files.iter().zip(&checked) {
@@ -112,7 +108,7 @@ pub fn run(a: Args) -> i32 {
                 unf += r.unfinished;
                 conflicts.extend(r.conflicts);
             }
-            Err(e) => return super::store_exit(&e),
+            Err(e) => return Err(e.into()),
         }
     }
     eprintln!(
@@ -122,8 +118,8 @@ pub fn run(a: Args) -> i32 {
         conflicts.len()
     );
     if conflicts.is_empty() {
-        EXIT_OK
+        Ok(EXIT_OK)
     } else {
-        EXIT_FAILED
+        Ok(EXIT_FAILED)
     }
 }

@@ -2,6 +2,7 @@
 //! subcommand does the work. Exit codes: 0 ok, 1 a job failed, 2 bad input.
 
 pub mod bench;
+pub mod error;
 pub mod merge;
 pub mod out;
 pub mod plan;
@@ -12,6 +13,8 @@ pub mod simulate;
 pub mod status;
 pub mod submit;
 pub mod table;
+
+pub use error::{CliError, CliResult};
 
 use clap::{Parser, Subcommand};
 
@@ -77,7 +80,7 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    match cli.command {
+    let r = match cli.command {
         Command::Run(a) => run::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Query(a) => query::run(a),
@@ -87,16 +90,13 @@ pub fn main() -> i32 {
         Command::Submit(a) => submit::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Status(a) => status::run(a),
-    }
-}
-
-/// Print a store error and give its exit code: a path that cannot hold a store (or a file
-/// that is not one) is bad input; a failing store is a failure.
-pub fn store_exit(e: &crate::store::StoreError) -> i32 {
-    eprintln!("error: {e}");
-    match e {
-        crate::store::StoreError::Open { .. } => EXIT_BAD_INPUT,
-        crate::store::StoreError::Sql { .. } => EXIT_FAILED,
+    };
+    match r {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
     }
 }
 

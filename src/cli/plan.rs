@@ -2,7 +2,8 @@
 //! estimated cost, without running anything (and, given a store, what is already done).
 
 use super::table::{num, render};
-use super::{out, Format, EXIT_BAD_INPUT, EXIT_OK};
+use super::{out, Format, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::store::Store;
 use crate::study;
 use std::path::PathBuf;
@@ -23,17 +24,15 @@ pub struct Args {
     pub max_core_hours: f64,
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let plan = match study::load(&a.study) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     if let Err(e) = crate::study::planner::check_cap(a.max_core_hours) {
-        eprintln!("error: {e}");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(e.to_string()));
     }
     if let Err(e) = plan.within_cap(a.max_core_hours) {
         eprintln!("warning: {e}");
@@ -49,8 +48,7 @@ pub fn run(a: Args) -> i32 {
         Some(db) => match Store::open_read_only(db) {
             Ok(c) => Some(Some(c)),
             Err(e) => {
-                eprintln!("error: --db {e}");
-                return EXIT_BAD_INPUT;
+                return Err(CliError::BadInput(format!("--db {e}")));
             }
         },
     };
@@ -111,15 +109,15 @@ pub fn run(a: Args) -> i32 {
                     String::new()
                 }
             )) {
-                return code;
+                return Ok(code);
             }
             if let Err(code) = out::print(&render(&header, &rows)) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Csv => {
             if let Err(code) = out::print(&super::table::csv(&header, &rows)) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Json => {
@@ -142,9 +140,9 @@ pub fn run(a: Args) -> i32 {
                 .collect();
             if let Err(code) = out::println(&serde_json::to_string_pretty(&v).expect("serialises"))
             {
-                return code;
+                return Ok(code);
             }
         }
     }
-    EXIT_OK
+    Ok(EXIT_OK)
 }

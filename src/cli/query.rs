@@ -3,7 +3,8 @@
 //! the schema.
 
 use super::table::{csv, num, render};
-use super::{out, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{out, Format, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::store::{Status, Store};
 use rusqlite::types::Value as Sql;
 use rusqlite::OptionalExtension;
@@ -41,9 +42,8 @@ pub struct Args {
     pub format: Format,
 }
 
-fn bad(msg: String) -> i32 {
-    eprintln!("error: {msg}");
-    EXIT_BAD_INPUT
+fn bad(msg: String) -> CliResult {
+    Err(CliError::BadInput(msg))
 }
 
 /// How a column's values compare: its declared SQL type.
@@ -135,7 +135,7 @@ fn some_values(conn: &rusqlite::Connection, sql_column: &str, from: &str) -> Str
     }
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let conn = match Store::open_read_only(&a.db) {
         Ok(c) => c,
         Err(e) => return bad(e.to_string()),
@@ -146,8 +146,7 @@ pub fn run(a: Args) -> i32 {
     {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {}: {e}", a.db.display());
-            return EXIT_FAILED;
+            return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
         }
     };
     let with_study = a.study.is_some();
@@ -195,8 +194,7 @@ pub fn run(a: Args) -> i32 {
                 ))
             }
             Err(e) => {
-                eprintln!("error: {}: {e}", a.db.display());
-                return EXIT_FAILED;
+                return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
             }
         }
     }
@@ -288,8 +286,7 @@ pub fn run(a: Args) -> i32 {
                     ))
                 }
                 Err(e) => {
-                    eprintln!("error: {}: {e}", a.db.display());
-                    return EXIT_FAILED;
+                    return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
                 }
             }
         }
@@ -376,8 +373,7 @@ pub fn run(a: Args) -> i32 {
     let rows = match rows {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {}: {e}", a.db.display());
-            return EXIT_FAILED;
+            return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
         }
     };
     for (r, row) in rows.iter().enumerate() {
@@ -406,7 +402,7 @@ pub fn run(a: Args) -> i32 {
                 .collect();
             if let Err(code) = out::println(&serde_json::to_string_pretty(&v).expect("serialises"))
             {
-                return code;
+                return Ok(code);
             }
         }
         Format::Csv => {
@@ -415,7 +411,7 @@ pub fn run(a: Args) -> i32 {
                 .map(|r| r.iter().map(|x| cell(x, false)).collect())
                 .collect();
             if let Err(code) = out::print(&csv(&columns, &text)) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Table => {
@@ -433,12 +429,12 @@ pub fn run(a: Args) -> i32 {
                 })
                 .collect();
             if let Err(code) = out::print(&render(&columns, &text)) {
-                return code;
+                return Ok(code);
             }
             eprintln!("{} runs", rows.len());
         }
     }
-    EXIT_OK
+    Ok(EXIT_OK)
 }
 
 fn cell(x: &Sql, human: bool) -> String {

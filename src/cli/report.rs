@@ -1,6 +1,7 @@
 //! `jetcut report STUDY`: rebuild a study's report from the store alone (no simulation).
 
-use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::EXIT_OK;
+use super::{CliError, CliResult};
 use crate::report;
 use crate::store::Store;
 use std::path::{Path, PathBuf};
@@ -32,12 +33,11 @@ pub fn study_name(arg: &str) -> Result<String, String> {
 }
 
 /// Build and announce a report; returns an exit code.
-pub fn write(db: &Path, study: &str, out: &Path) -> i32 {
+pub fn write(db: &Path, study: &str, out: &Path) -> CliResult {
     let conn = match Store::open_read_only(db) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     match report::build(&conn, study, out) {
@@ -52,20 +52,14 @@ pub fn write(db: &Path, study: &str, out: &Path) -> i32 {
                 w.dir.display(),
                 w.dir.join("index.html").display()
             );
-            EXIT_OK
+            Ok(EXIT_OK)
         }
-        Err(report::ReportError::NoStudy(s)) => {
-            eprintln!(
-                "error: {}: no study `{s}` in this store (run it first; {})",
-                db.display(),
-                known_studies(&conn)
-            );
-            EXIT_BAD_INPUT
-        }
-        Err(e) => {
-            eprintln!("error: report {study}: {e}");
-            EXIT_FAILED
-        }
+        Err(report::ReportError::NoStudy(s)) => Err(CliError::BadInput(format!(
+            "{}: no study `{s}` in this store (run it first; {})",
+            db.display(),
+            known_studies(&conn)
+        ))),
+        Err(e) => Err(CliError::Failed(format!("report {study}: {e}"))),
     }
 }
 
@@ -82,12 +76,11 @@ pub fn known_studies(conn: &rusqlite::Connection) -> String {
     }
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let name = match study_name(&a.study) {
         Ok(n) => n,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     write(&a.db, &name, &a.out)

@@ -1,7 +1,8 @@
 //! `jetcut run STUDY.json`: plan the study, skip what the store already has, run the rest on
 //! all cores and store every result.
 
-use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{CliError, CliResult};
+use super::{EXIT_FAILED, EXIT_OK};
 use crate::engine::PHYSICS_VERSION;
 use crate::store::{verdict, Journal, Provenance, QueuedJob, Status, Store, Verdict};
 use crate::study::{self, pool, PlannedJob};
@@ -83,10 +84,9 @@ fn decide(
     })
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     if let Some(Err(e)) = a.threads.map(|n| super::check_threads("--threads", n)) {
-        eprintln!("error: {e}");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(e.to_string()));
     }
     let threads = a
         .threads
@@ -95,19 +95,16 @@ pub fn run(a: Args) -> i32 {
     let mut plan = match study::load(&a.study) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     if let Some(f) = &a.keys {
         if let Err(e) = only_keys(&mut plan, f) {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     }
     if let Err(e) = plan.within_cap(a.max_core_hours) {
-        eprintln!("error: {e}");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(e.to_string()));
     }
     // A shard (one writer, maybe on a network filesystem read from other hosts) uses a
     // rollback journal; WAL needs shared memory between its readers and writer.
@@ -116,14 +113,8 @@ pub fn run(a: Args) -> i32 {
     } else {
         Journal::Wal
     };
-    let mut store = match Store::open_with(&a.db, journal) {
-        Ok(s) => s,
-        Err(e) => return super::store_exit(&e),
-    };
-    let store_fail = |e: crate::store::StoreError| {
-        eprintln!("error: store {e}");
-        EXIT_FAILED
-    };
+    let mut store = Store::open_with(&a.db, journal)?;
+    let store_fail = |e: crate::store::StoreError| Err(CliError::Failed(format!("store {e}")));
     let queued: Vec<QueuedJob> = plan.jobs.iter().map(|j| j.queued()).collect();
     // Decide before registering: a new row is `queued`, which decides Run either way.
     let who = Provenance {
@@ -225,14 +216,19 @@ pub fn run(a: Args) -> i32 {
         plan.jobs.len() - done - failed - unstable,
         started.elapsed().as_secs_f64()
     );
-    let report = if a.no_report {
-        EXIT_OK
+    // The jobs are stored whatever becomes of the report: a report that cannot be written
+    // is reported here and makes the exit code 1.
+    let report_ok = a.no_report
+        || match super::report::write(&a.db, &plan.study.name, &a.out) {
+            Ok(code) => code == EXIT_OK,
+            Err(e) => {
+                eprintln!("error: {e}");
+                false
+            }
+        };
+    if failed + unstable > 0 || !report_ok {
+        Ok(EXIT_FAILED)
     } else {
-        super::report::write(&a.db, &plan.study.name, &a.out)
-    };
-    if failed + unstable > 0 || report != EXIT_OK {
-        EXIT_FAILED
-    } else {
-        EXIT_OK
+        Ok(EXIT_OK)
     }
 }

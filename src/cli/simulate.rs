@@ -1,6 +1,7 @@
 //! `jetcut simulate SCENE.json`: one job, result as JSON on stdout, progress on stderr.
 
-use super::{with_threads, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{with_threads, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::engine::{self, EngineError, Job};
 use crate::input::read_json;
 use std::io::IsTerminal;
@@ -35,12 +36,11 @@ pub struct Args {
     pub max_core_hours: f64,
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let mut job: Job = match read_json(&a.job) {
         Ok(j) => j,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     if let Some(t) = a.end_time_us {
@@ -52,31 +52,29 @@ pub fn run(a: Args) -> i32 {
         job.output.final_state = false;
     }
     if let Some(Err(e)) = a.threads.map(|n| super::check_threads("--threads", n)) {
-        eprintln!("error: {e}");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(e.to_string()));
     }
     let file = a.job.display().to_string();
     if let Err(e) = crate::study::planner::check_cap(a.max_core_hours) {
-        eprintln!("error: {e}");
-        return EXIT_BAD_INPUT;
+        return Err(CliError::BadInput(e.to_string()));
     }
     // Validation, memory and cost before anything runs.
     let est = engine::estimate::estimate(&job, crate::study::planner::available_memory());
     match est {
         Err(EngineError::Input(e)) => {
-            eprintln!("error: {file}: field `{}`: {}", e.field, e.message);
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(format!(
+                "{file}: field `{}`: {}",
+                e.field, e.message
+            )));
         }
         Err(e) => {
-            eprintln!("error: {file}: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(format!("{file}: {e}")));
         }
         Ok(est) => {
             if let Err(e) =
                 crate::study::planner::within_cap("of this file", &est, a.max_core_hours)
             {
-                eprintln!("error: {file}: {e}");
-                return EXIT_BAD_INPUT;
+                return Err(CliError::BadInput(format!("{file}: {e}")));
             }
         }
     }
@@ -97,8 +95,7 @@ pub fn run(a: Args) -> i32 {
     let res = match with_threads(a.threads, || engine::run_job(&job, &mut progress)) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     if tty {
@@ -120,8 +117,7 @@ pub fn run(a: Args) -> i32 {
                         dir.join("particles.pvd").display()
                     ),
                     Err(e) => {
-                        eprintln!("error: {e}");
-                        return EXIT_FAILED;
+                        return Err(CliError::Failed(e.to_string()));
                     }
                 }
                 if a.no_final_state || a.summary {
@@ -140,17 +136,14 @@ pub fn run(a: Args) -> i32 {
             }
             .expect("results serialise");
             match super::out::println(&text) {
-                Ok(()) => EXIT_OK,
-                Err(code) => code,
+                Ok(()) => Ok(EXIT_OK),
+                Err(code) => Ok(code),
             }
         }
-        Err(EngineError::Input(e)) => {
-            eprintln!("error: {file}: field `{}`: {}", e.field, e.message);
-            EXIT_BAD_INPUT
-        }
-        Err(e) => {
-            eprintln!("error: {file}: {e}");
-            EXIT_FAILED
-        }
+        Err(EngineError::Input(e)) => Err(CliError::BadInput(format!(
+            "{file}: field `{}`: {}",
+            e.field, e.message
+        ))),
+        Err(e) => Err(CliError::Failed(format!("{file}: {e}"))),
     }
 }

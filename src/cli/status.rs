@@ -3,7 +3,8 @@
 //! queue with unfinished jobs (killed, timed out, failed) are named for resubmission.
 
 use super::table::render;
-use super::{out, Format, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{out, Format, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::store::Status;
 use crate::study;
 use crate::study::slurm::{self, Manifest};
@@ -25,12 +26,11 @@ pub struct Args {
     pub format: Format,
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     let plan = match study::load(&a.study) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     let name = &plan.study.name;
@@ -41,15 +41,13 @@ pub fn run(a: Args) -> i32 {
     let manifest = match Manifest::load(&dir, name) {
         Ok(m) => m,
         Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            return Err(CliError::BadInput(e.to_string()));
         }
     };
     let main = match slurm::statuses(&a.db) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: store {e}");
-            return EXIT_FAILED;
+            return Err(CliError::Failed(format!("store {e}")));
         }
     };
     let mut shard_states: BTreeMap<usize, BTreeMap<String, Status>> = BTreeMap::new();
@@ -59,8 +57,7 @@ pub fn run(a: Args) -> i32 {
                 shard_states.insert(t, s);
             }
             Err(e) => {
-                eprintln!("error: shard {e}");
-                return EXIT_FAILED;
+                return Err(CliError::Failed(format!("shard {e}")));
             }
         }
     }
@@ -149,7 +146,7 @@ pub fn run(a: Args) -> i32 {
                 }))
                 .expect("serialises"),
             ) {
-                return code;
+                return Ok(code);
             }
         }
         Format::Csv | Format::Table => {
@@ -169,12 +166,12 @@ pub fn run(a: Args) -> i32 {
             .collect();
             if a.format == Format::Csv {
                 if let Err(code) = out::print(&super::table::csv(&header, &rows)) {
-                    return code;
+                    return Ok(code);
                 }
             } else {
                 if !rows.is_empty() {
                     if let Err(code) = out::print(&render(&header, &rows)) {
-                        return code;
+                        return Ok(code);
                     }
                 }
                 if let Err(code) = out::println(&format!(
@@ -185,7 +182,7 @@ pub fn run(a: Args) -> i32 {
                     t.failed,
                     t.not_started,
                     a.db.display()
-                )) { return code; }
+                )) { return Ok(code); }
             }
         }
     }
@@ -201,7 +198,7 @@ pub fn run(a: Args) -> i32 {
             dir.display()
         );
     }
-    EXIT_OK
+    Ok(EXIT_OK)
 }
 
 /// Jobs counted by the columns of the task table: unstable counts as failed, queued (or not

@@ -2,7 +2,8 @@
 //! write the array script and, unless `--dry-run`, submit it with `sbatch`. See
 //! [`crate::study::slurm`] for the results folder.
 
-use super::{out, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{out, EXIT_OK};
+use super::{CliError, CliResult};
 use crate::store::Status;
 use crate::study::slurm::{self, Manifest, Round, ScriptSettings, Submission};
 use crate::study::{self, PlannedJob};
@@ -72,17 +73,15 @@ fn resolved(p: &Path) -> PathBuf {
     out
 }
 
-fn bad(msg: String) -> i32 {
-    eprintln!("error: {msg}");
-    EXIT_BAD_INPUT
+fn bad(msg: String) -> CliResult {
+    Err(CliError::BadInput(msg))
 }
 
-fn failed(msg: String) -> i32 {
-    eprintln!("error: {msg}");
-    EXIT_FAILED
+fn failed(msg: String) -> CliResult {
+    Err(CliError::Failed(msg))
 }
 
-pub fn run(a: Args) -> i32 {
+pub fn run(a: Args) -> CliResult {
     for (flag, v) in [
         ("--tasks", a.tasks),
         ("--throttle", a.throttle),
@@ -216,7 +215,7 @@ pub fn run(a: Args) -> i32 {
     );
     if remaining.is_empty() {
         eprintln!("nothing to submit");
-        return EXIT_OK;
+        return Ok(EXIT_OK);
     }
 
     let jobs: Vec<(String, f64)> = remaining
@@ -349,5 +348,5 @@ pub fn run(a: Args) -> i32 {
         dir.display(),
         a.db.display()
     );
-    EXIT_OK
+    Ok(EXIT_OK)
 }
