@@ -104,7 +104,7 @@ fn state_of(scene: &BuiltScene, parts: &Particles, d: &Derived, t: f64) -> Final
         vy_m_s: s.vy.clone(),
         pressure_pa: d.p.clone(),
         density_kg_m3: s.rho.clone(),
-        syy_pa: d.syy.clone(),
+        syy_pa: d.sigma_yy.clone(),
         damage: parts.damage.clone(),
     }
 }
@@ -293,7 +293,7 @@ impl<'a> Monitor<'a> {
             (w > 0.0).then(|| sum / w)
         };
         let rock_p = mean(&mut self.rock_window.iter().copied(), &|i| d.p[i]);
-        let rock_syy = mean(&mut self.rock_window.iter().copied(), &|i| -d.syy[i]);
+        let rock_syy = mean(&mut self.rock_window.iter().copied(), &|i| -d.sigma_yy[i]);
         let water_p = match imp.impactor {
             Some(w) => mean(
                 &mut (0..props.len()).filter(|&i| {
@@ -351,7 +351,7 @@ impl<'a> Monitor<'a> {
                 Some(i) => (
                     Some(d.p[i]),
                     Some(s.rho[i]),
-                    Some(d.syy[i]),
+                    Some(d.sigma_yy[i]),
                     Some(s.x[i] / MM),
                     Some(s.y[i] / MM),
                 ),
@@ -380,7 +380,7 @@ impl<'a> Monitor<'a> {
                         w += wi;
                         sp += wi * d.p[i];
                         sr_ += wi * s.rho[i];
-                        ss += wi * d.syy[i];
+                        ss += wi * d.sigma_yy[i];
                     }
                     if w > 0.0 {
                         (

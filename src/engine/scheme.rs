@@ -192,9 +192,9 @@ impl Scheme {
         (
             d.p.par_iter_mut(),
             d.c.par_iter_mut(),
-            d.sxx.par_iter_mut(),
-            d.syy.par_iter_mut(),
-            d.sxy.par_iter_mut(),
+            d.sigma_xx.par_iter_mut(),
+            d.sigma_yy.par_iter_mut(),
+            d.sigma_xy.par_iter_mut(),
             d.keep.par_iter_mut(),
             d.inv_rho2.par_iter_mut(),
             d.vol.par_iter_mut(),
@@ -233,7 +233,7 @@ impl Scheme {
 
         if let Some(a) = &self.artificial_stress {
             let kernel = self.kernel;
-            let (sxx, syy, sxy) = (&d.sxx, &d.syy, &d.sxy);
+            let (sxx, syy, sxy) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy);
             (
                 d.rxx.par_iter_mut(),
                 d.ryy.par_iter_mut(),
@@ -346,14 +346,14 @@ impl Scheme {
         // product with a zero velocity difference, stress or density difference, and IEEE
         // sums of ±0 starting from +0 are +0. Skipping such pairs changes no bit of the result
         // (tested), only the work.
-        let trivial: Vec<bool> = if self.skip_quiescent {
+        let quiescent: Vec<bool> = if self.skip_quiescent {
             (0..n)
                 .into_par_iter()
                 .map(|i| {
                     d.p[i] == 0.0
-                        && d.sxx[i] == 0.0
-                        && d.syy[i] == 0.0
-                        && d.sxy[i] == 0.0
+                        && d.sigma_xx[i] == 0.0
+                        && d.sigma_yy[i] == 0.0
+                        && d.sigma_xy[i] == 0.0
                         && s.rho[i] == self.materials[props.material[i] as usize].rho0()
                         // Interface ghosts are built from solids up to a support away.
                         && (!self.interface
@@ -393,7 +393,7 @@ impl Scheme {
                 Within::default,
                 |buf, (i, (drho, ax, ay, de, ds, strain))| {
                     let (acc, pairs, skipped) =
-                        self.pair_loop_any(&fields, grid, &trivial, buf, i, periodic, vector);
+                        self.pair_loop_any(&fields, grid, &quiescent, buf, i, periodic, vector);
                     *drho = acc.drho;
                     match props.phase[i] {
                         Phase::Wall => {
@@ -441,7 +441,7 @@ impl Scheme {
         &self,
         f: &Fields,
         grid: &CellGrid,
-        trivial: &[bool],
+        quiescent: &[bool],
         buf: &mut Within,
         i: usize,
         periodic: bool,
@@ -450,13 +450,13 @@ impl Scheme {
         #[cfg(target_arch = "x86_64")]
         if vector {
             // SAFETY: `vector` is set only when the CPU has AVX2 (`lanes::avx2_available`).
-            return unsafe { self.pair_loop_avx2(f, grid, trivial, buf, i) };
+            return unsafe { self.pair_loop_avx2(f, grid, quiescent, buf, i) };
         }
         let _ = vector;
         if periodic {
-            self.pair_loop(f, grid, trivial, buf, i, |a, b| grid.dx(a, b))
+            self.pair_loop(f, grid, quiescent, buf, i, |a, b| grid.dx(a, b))
         } else {
-            self.pair_loop(f, grid, trivial, buf, i, |a, b| a - b)
+            self.pair_loop(f, grid, quiescent, buf, i, |a, b| a - b)
         }
     }
 
@@ -469,14 +469,14 @@ impl Scheme {
         &self,
         f: &Fields,
         grid: &CellGrid,
-        trivial: &[bool],
+        quiescent: &[bool],
         buf: &mut Within,
         i: usize,
     ) -> (Acc, u64, u64) {
         let (s, props) = (f.state(), f.props());
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
-        let quiet_i = !trivial.is_empty() && trivial[i];
+        let quiet_i = !quiescent.is_empty() && quiescent[i];
         let own = (s.x[i], s.y[i], props.h[i]);
         let period = grid.period();
         let mut nb = 0usize;
@@ -498,12 +498,12 @@ impl Scheme {
                 k += used;
                 nb = n;
                 if nb + 4 > CHUNK {
-                    self.eval_within_avx2(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    self.eval_within_avx2(f, quiescent, quiet_i, i, buf, nb, &mut acc, &mut count);
                     nb = 0;
                 }
             }
         }
-        self.eval_within_avx2(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+        self.eval_within_avx2(f, quiescent, quiet_i, i, buf, nb, &mut acc, &mut count);
         (acc, count.0, count.1)
     }
 
@@ -517,7 +517,7 @@ impl Scheme {
     fn eval_within_avx2(
         &self,
         f: &Fields,
-        trivial: &[bool],
+        quiescent: &[bool],
         quiet_i: bool,
         i: usize,
         buf: &mut Within,
@@ -525,11 +525,11 @@ impl Scheme {
         acc: &mut Acc,
         count: &mut (u64, u64),
     ) {
-        self.eval_within::<super::lanes::F64x4>(f, trivial, quiet_i, i, buf, nb, acc, count);
+        self.eval_within::<super::lanes::F64x4>(f, quiescent, quiet_i, i, buf, nb, acc, count);
     }
 
     /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order;
-    /// returns the sums, the pairs evaluated and the pairs skipped as exactly zero (`trivial`
+    /// returns the sums, the pairs evaluated and the pairs skipped as exactly zero (`quiescent`
     /// is empty when skipping is off).
     ///
     /// Two passes over each chunk of candidates: the distance test appends every candidate to
@@ -546,7 +546,7 @@ impl Scheme {
         &self,
         f: &Fields,
         grid: &CellGrid,
-        trivial: &[bool],
+        quiescent: &[bool],
         buf: &mut Within,
         i: usize,
         dx_of: impl Fn(f64, f64) -> f64,
@@ -555,7 +555,7 @@ impl Scheme {
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
         let (xi, yi, hi) = (s.x[i], s.y[i], props.h[i]);
-        let quiet_i = !trivial.is_empty() && trivial[i];
+        let quiet_i = !quiescent.is_empty() && quiescent[i];
         let mut nb = 0usize;
         for run in grid.candidate_runs(i, &s.x, &s.y) {
             for &j in run.j {
@@ -575,12 +575,14 @@ impl Scheme {
                 buf.dy[nb] = dy;
                 nb += ((r2 < rs * rs) & (j as usize != i)) as usize;
                 if nb == CHUNK {
-                    self.eval_within::<f64>(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    self.eval_within::<f64>(
+                        f, quiescent, quiet_i, i, buf, nb, &mut acc, &mut count,
+                    );
                     nb = 0;
                 }
             }
         }
-        self.eval_within::<f64>(f, trivial, quiet_i, i, buf, nb, &mut acc, &mut count);
+        self.eval_within::<f64>(f, quiescent, quiet_i, i, buf, nb, &mut acc, &mut count);
         (acc, count.0, count.1)
     }
 
@@ -596,7 +598,7 @@ impl Scheme {
     fn eval_within<L: Lanes>(
         &self,
         f: &Fields,
-        trivial: &[bool],
+        quiescent: &[bool],
         quiet_i: bool,
         i: usize,
         buf: &mut Within,
@@ -617,7 +619,7 @@ impl Scheme {
                 if row[unsafe { at(&props.phase, j) }.index()].is_empty() {
                     continue;
                 }
-                if quiet_i && trivial[j] {
+                if quiet_i && quiescent[j] {
                     // SAFETY: as above.
                     let (vxj, vyj) = unsafe { (at(&s.vx, j), at(&s.vy, j)) };
                     if vxj == vxi && vyj == vyi {

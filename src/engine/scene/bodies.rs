@@ -292,13 +292,30 @@ impl BodiesScene {
                 &mut bodies,
             )?;
         }
-        let body_index = |field: String, name: &str| -> Result<usize, InputError> {
-            bodies
-                .iter()
-                .position(|b| b.name == name)
-                .ok_or_else(|| err(field, format!("unknown body `{name}`")))
-        };
-        let periodic = match self.periodic_x_mm {
+        let periodic = self.periodic(prefix, &particles)?;
+        let gravity = self.gravity(prefix)?;
+        let impact = self.impact(prefix, &bodies)?;
+        let probes = self.probes(prefix, &bodies, &particles)?;
+        Ok(BuiltScene {
+            materials,
+            material_names,
+            bodies,
+            particles,
+            periodic,
+            gravity,
+            time_origin: self.time_origin,
+            impact,
+            probes,
+        })
+    }
+
+    /// The periodic x-range, checked against the particles and the kernel support.
+    fn periodic(
+        &self,
+        prefix: &str,
+        particles: &Particles,
+    ) -> Result<Option<Periodic>, InputError> {
+        Ok(match self.periodic_x_mm {
             None => None,
             Some([a, b]) => {
                 let f = format!("{prefix}.periodic_x_mm");
@@ -333,20 +350,28 @@ impl BodiesScene {
                     length: (b - a) * MM,
                 })
             }
-        };
-        let gravity = match self.gravity_m_s2 {
+        })
+    }
+
+    /// Gravity [m/s²] (none: zero).
+    fn gravity(&self, prefix: &str) -> Result<[f64; 2], InputError> {
+        Ok(match self.gravity_m_s2 {
             None => [0.0, 0.0],
             Some(g) => {
                 finite(&format!("{prefix}.gravity_m_s2"), g[0])?;
                 finite(&format!("{prefix}.gravity_m_s2"), g[1])?;
                 g
             }
-        };
-        let impact = match &self.impact {
+        })
+    }
+
+    /// The impact geometry in SI, its bodies by index.
+    fn impact(&self, prefix: &str, bodies: &[BodyInfo]) -> Result<Option<Impact>, InputError> {
+        Ok(match &self.impact {
             None => None,
             Some(s) => {
                 let f = format!("{prefix}.impact");
-                let target = body_index(format!("{f}.target"), &s.target)?;
+                let target = body_index(bodies, format!("{f}.target"), &s.target)?;
                 if bodies[target].phase != Phase::Solid {
                     return Err(err(
                         format!("{f}.target"),
@@ -354,7 +379,7 @@ impl BodiesScene {
                     ));
                 }
                 let impactor = match &s.impactor {
-                    Some(n) => Some(body_index(format!("{f}.impactor"), n)?),
+                    Some(n) => Some(body_index(bodies, format!("{f}.impactor"), n)?),
                     None => None,
                 };
                 finite(&format!("{f}.axis_x_mm"), s.axis_x_mm)?;
@@ -368,11 +393,20 @@ impl BodiesScene {
                     half_width: s.half_width_mm * MM,
                 })
             }
-        };
+        })
+    }
+
+    /// The probes, resolved to a followed particle or a fixed point.
+    fn probes(
+        &self,
+        prefix: &str,
+        bodies: &[BodyInfo],
+        particles: &Particles,
+    ) -> Result<Vec<Probe>, InputError> {
         let mut probes = Vec::new();
         for (k, p) in self.probes.iter().enumerate() {
             let f = format!("{prefix}.probes[{k}]");
-            let body = body_index(format!("{f}.body"), &p.body)?;
+            let body = body_index(bodies, format!("{f}.body"), &p.body)?;
             finite(&format!("{f}.at_mm"), p.at_mm[0])?;
             finite(&format!("{f}.at_mm"), p.at_mm[1])?;
             let at = [p.at_mm[0] * MM, p.at_mm[1] * MM];
@@ -399,17 +433,7 @@ impl BodiesScene {
                 particle,
             });
         }
-        Ok(BuiltScene {
-            materials,
-            material_names,
-            bodies,
-            particles,
-            periodic,
-            gravity,
-            time_origin: self.time_origin,
-            impact,
-            probes,
-        })
+        Ok(probes)
     }
 }
 
@@ -454,4 +478,12 @@ fn check_shape(f: &str, s: &Shape) -> Result<(), InputError> {
         }
     }
     Ok(())
+}
+
+/// The index of the body named `name` (`field` names the reference in an error).
+fn body_index(bodies: &[BodyInfo], field: String, name: &str) -> Result<usize, InputError> {
+    bodies
+        .iter()
+        .position(|b| b.name == name)
+        .ok_or_else(|| err(field, format!("unknown body `{name}`")))
 }

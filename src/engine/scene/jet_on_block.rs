@@ -3,9 +3,9 @@
 //! it. Defaults are the paper's values.
 
 use super::{
-    err, finite, fits, positive, serde_name, validate_fluid, validate_solid, AxisFields,
-    BodiesScene, BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape,
-    Template, TimeOrigin, WallSpec,
+    err, finite, fits, flight_s, positive, validate_fluid, validate_solid, AxisFields, BodiesScene,
+    BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape, Template,
+    TimeOrigin, WallSpec,
 };
 use crate::engine::material::{FluidSpec, MaterialSpec, SolidSpec};
 use crate::engine::InputError;
@@ -193,25 +193,20 @@ impl Template for JetOnBlock {
     }
 
     fn flight_estimate_s(&self) -> f64 {
-        self.standoff_mm * 1e-3 / self.jet_velocity_m_s.abs().max(1e-9)
+        flight_s(self.standoff_mm, self.jet_velocity_m_s)
     }
 
     fn axis_fields(&self) -> AxisFields {
-        AxisFields {
-            velocity: Some("jet_velocity_m_s"),
-            resolution: Some(["rock_dx_mm", "water_dx_mm"]),
-            water_eos: Some("water.eos"),
-        }
+        AxisFields::water_on_rock("jet_velocity_m_s")
     }
 
     fn columns(&self) -> SceneColumns {
-        SceneColumns {
-            velocity_m_s: Some(self.jet_velocity_m_s),
-            rock_dx_mm: Some(self.rock_dx_mm),
-            water_dx_mm: Some(self.water_dx_mm),
-            eos: Some(serde_name(&self.water.eos)),
-            failure: Some(serde_name(&self.rock.failure)),
-        }
+        SceneColumns::water_on_rock(
+            self.jet_velocity_m_s,
+            [self.rock_dx_mm, self.water_dx_mm],
+            &self.water,
+            &self.rock,
+        )
     }
 
     fn references(&self) -> References {

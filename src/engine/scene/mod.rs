@@ -69,6 +69,18 @@ pub struct AxisFields {
     pub water_eos: Option<&'static str>,
 }
 
+impl AxisFields {
+    /// The axes of a water-on-rock template: its velocity field, `rock_dx_mm` and
+    /// `water_dx_mm`, and `water.eos`.
+    pub fn water_on_rock(velocity: &'static str) -> AxisFields {
+        AxisFields {
+            velocity: Some(velocity),
+            resolution: Some(["rock_dx_mm", "water_dx_mm"]),
+            water_eos: Some("water.eos"),
+        }
+    }
+}
+
 /// A scene's typed filter columns in the store (`runs.velocity_m_s`, ...).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneColumns {
@@ -77,6 +89,29 @@ pub struct SceneColumns {
     pub water_dx_mm: Option<f64>,
     pub eos: Option<String>,
     pub failure: Option<String>,
+}
+
+impl SceneColumns {
+    /// The columns of a water-on-rock template.
+    pub fn water_on_rock(
+        velocity_m_s: f64,
+        [rock_dx_mm, water_dx_mm]: [f64; 2],
+        water: &FluidSpec,
+        rock: &SolidSpec,
+    ) -> SceneColumns {
+        SceneColumns {
+            velocity_m_s: Some(velocity_m_s),
+            rock_dx_mm: Some(rock_dx_mm),
+            water_dx_mm: Some(water_dx_mm),
+            eos: Some(serde_name(&water.eos)),
+            failure: Some(serde_name(&rock.failure)),
+        }
+    }
+}
+
+/// Ballistic flight time [s] over a gap [mm] at a velocity [m/s].
+pub(crate) fn flight_s(gap_mm: f64, velocity_m_s: f64) -> f64 {
+    gap_mm * 1e-3 / velocity_m_s.abs().max(1e-9)
 }
 
 /// Reference results a report section may compare a scene's runs with.

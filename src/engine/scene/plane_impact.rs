@@ -3,9 +3,9 @@
 //! gives.
 
 use super::{
-    err, finite, fits, positive, serde_name, validate_fluid, validate_solid, AxisFields,
-    BodiesScene, BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape,
-    Template, TimeOrigin,
+    err, finite, fits, flight_s, positive, validate_fluid, validate_solid, AxisFields, BodiesScene,
+    BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape, Template,
+    TimeOrigin,
 };
 use crate::engine::material::{FailureSpec, FluidSpec, MaterialSpec, SolidSpec};
 use crate::engine::InputError;
@@ -150,25 +150,20 @@ impl Template for PlaneImpact {
     }
 
     fn flight_estimate_s(&self) -> f64 {
-        self.gap_mm * 1e-3 / self.velocity_m_s.abs().max(1e-9)
+        flight_s(self.gap_mm, self.velocity_m_s)
     }
 
     fn axis_fields(&self) -> AxisFields {
-        AxisFields {
-            velocity: Some("velocity_m_s"),
-            resolution: Some(["rock_dx_mm", "water_dx_mm"]),
-            water_eos: Some("water.eos"),
-        }
+        AxisFields::water_on_rock("velocity_m_s")
     }
 
     fn columns(&self) -> SceneColumns {
-        SceneColumns {
-            velocity_m_s: Some(self.velocity_m_s),
-            rock_dx_mm: Some(self.rock_dx_mm),
-            water_dx_mm: Some(self.water_dx_mm),
-            eos: Some(serde_name(&self.water.eos)),
-            failure: Some(serde_name(&self.rock.failure)),
-        }
+        SceneColumns::water_on_rock(
+            self.velocity_m_s,
+            [self.rock_dx_mm, self.water_dx_mm],
+            &self.water,
+            &self.rock,
+        )
     }
 
     fn references(&self) -> References {

@@ -35,15 +35,15 @@ impl PairTerm for InterfaceStress {
         // (solid a, fluid b) whichever way round the pair is.
         let (txx, tyy, txy) = if p.phase_i() == Phase::Solid {
             (
-                p.of_i(Col::Sxx) + p.of_j(Col::Gxx),
-                p.of_i(Col::Syy) + p.of_j(Col::Gyy),
-                p.of_i(Col::Sxy) + p.of_j(Col::Gxy),
+                p.of_i(Col::SigmaXx) + p.of_j(Col::Gxx),
+                p.of_i(Col::SigmaYy) + p.of_j(Col::Gyy),
+                p.of_i(Col::SigmaXy) + p.of_j(Col::Gxy),
             )
         } else {
             (
-                p.of_j(Col::Sxx) + p.of_i(Col::Gxx),
-                p.of_j(Col::Syy) + p.of_i(Col::Gyy),
-                p.of_j(Col::Sxy) + p.of_i(Col::Gxy),
+                p.of_j(Col::SigmaXx) + p.of_i(Col::Gxx),
+                p.of_j(Col::SigmaYy) + p.of_i(Col::Gyy),
+                p.of_j(Col::SigmaXy) + p.of_i(Col::Gxy),
             )
         };
         c.ax = c.ax + k * (txx * p.gx + txy * p.gy);
@@ -54,7 +54,7 @@ impl PairTerm for InterfaceStress {
 /// The ghost stress σ̃ of every fluid particle (eqs. 14–16, see the module docs) into
 /// `d.gxx, d.gyy, d.gxy`, from the solids within its kernel support (`grid` built for `s`).
 pub fn ghost_stresses(props: &Props, s: &State, grid: &CellGrid, kernel: Kernel, d: &mut Derived) {
-    let (sxx, syy, sxy, p) = (&d.sxx, &d.syy, &d.sxy, &d.p);
+    let (sxx, syy, sxy, p) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy, &d.p);
     let ghosts: Vec<(f64, f64, f64)> = (0..s.len())
         .into_par_iter()
         .map(|b| {

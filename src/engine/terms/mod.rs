@@ -23,10 +23,11 @@ pub struct Derived {
     pub p: Vec<f64>,
     /// Sound speed [m/s].
     pub c: Vec<f64>,
-    /// In-plane Cauchy stress σ = −p I + (1 − D) S, tension positive [Pa].
-    pub sxx: Vec<f64>,
-    pub syy: Vec<f64>,
-    pub sxy: Vec<f64>,
+    /// In-plane total Cauchy stress σ = −p I + (1 − D) S, tension positive [Pa] (the state's
+    /// `sxx, syy, sxy` are the deviatoric S).
+    pub sigma_xx: Vec<f64>,
+    pub sigma_yy: Vec<f64>,
+    pub sigma_xy: Vec<f64>,
     /// Artificial stress R (Gray et al. 2001) [Pa m⁶/kg²], solids only.
     pub rxx: Vec<f64>,
     pub ryy: Vec<f64>,
@@ -54,9 +55,9 @@ impl Derived {
         for v in [
             &mut self.p,
             &mut self.c,
-            &mut self.sxx,
-            &mut self.syy,
-            &mut self.sxy,
+            &mut self.sigma_xx,
+            &mut self.sigma_yy,
+            &mut self.sigma_xy,
             &mut self.rxx,
             &mut self.ryy,
             &mut self.rxy,
@@ -104,9 +105,9 @@ pub enum Col {
     /// Sound speed c [m/s].
     C,
     /// Total in-plane Cauchy stress σ [Pa].
-    Sxx,
-    Syy,
-    Sxy,
+    SigmaXx,
+    SigmaYy,
+    SigmaXy,
     /// Artificial stress R [Pa m⁶/kg²].
     Rxx,
     Ryy,
@@ -153,9 +154,9 @@ impl<'a> Fields<'a> {
             props.material.len(),
             d.p.len(),
             d.c.len(),
-            d.sxx.len(),
-            d.syy.len(),
-            d.sxy.len(),
+            d.sigma_xx.len(),
+            d.sigma_yy.len(),
+            d.sigma_xy.len(),
             d.rxx.len(),
             d.ryy.len(),
             d.rxy.len(),
@@ -224,9 +225,9 @@ impl<'a> Fields<'a> {
             Col::Spacing => &p.spacing,
             Col::P => &d.p,
             Col::C => &d.c,
-            Col::Sxx => &d.sxx,
-            Col::Syy => &d.syy,
-            Col::Sxy => &d.sxy,
+            Col::SigmaXx => &d.sigma_xx,
+            Col::SigmaYy => &d.sigma_yy,
+            Col::SigmaXy => &d.sigma_xy,
             Col::Rxx => &d.rxx,
             Col::Ryy => &d.ryy,
             Col::Rxy => &d.rxy,

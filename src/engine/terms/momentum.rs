@@ -35,9 +35,9 @@ impl PairTerm for StressDivergence {
         } else {
             let a = L::splat(1.0) / (p.of_i(Col::Rho) * p.of_j(Col::Rho));
             let across = (
-                p.of_i(Col::Sxx) * a + p.of_j(Col::Sxx) * a,
-                p.of_i(Col::Syy) * a + p.of_j(Col::Syy) * a,
-                p.of_i(Col::Sxy) * a + p.of_j(Col::Sxy) * a,
+                p.of_i(Col::SigmaXx) * a + p.of_j(Col::SigmaXx) * a,
+                p.of_i(Col::SigmaYy) * a + p.of_j(Col::SigmaYy) * a,
+                p.of_i(Col::SigmaXy) * a + p.of_j(Col::SigmaXy) * a,
             );
             if p.same_material.none() {
                 across
