@@ -135,102 +135,108 @@ fn some_values(conn: &rusqlite::Connection, sql_column: &str, from: &str) -> Str
     }
 }
 
-pub fn run(a: Args) -> CliResult {
-    let conn = match Store::open_read_only(&a.db) {
-        Ok(c) => c,
-        Err(e) => return bad(e.to_string()),
-    };
-    let schema: Vec<(String, String)> = match conn
-        .prepare("SELECT name, type FROM pragma_table_info('runs')")
-        .and_then(|mut s| s.query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?.collect())
-    {
-        Ok(c) => c,
-        Err(e) => {
-            return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
-        }
-    };
-    let with_study = a.study.is_some();
-    let kind = |c: &str| -> Option<Kind> {
-        if with_study && (c == "study" || c == "label") {
+/// The columns a query can name: the store's `runs` columns with their SQL types, plus
+/// `study` and `label` when the query is limited to a study.
+struct Schema {
+    columns: Vec<(String, String)>,
+    with_study: bool,
+}
+
+impl Schema {
+    fn read(conn: &rusqlite::Connection, with_study: bool) -> rusqlite::Result<Schema> {
+        let columns = conn
+            .prepare("SELECT name, type FROM pragma_table_info('runs')")
+            .and_then(|mut s| s.query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?.collect())?;
+        Ok(Schema {
+            columns,
+            with_study,
+        })
+    }
+
+    /// How a column's values compare, if it is one.
+    fn kind(&self, c: &str) -> Option<Kind> {
+        if self.with_study && (c == "study" || c == "label") {
             return Some(Kind::Text);
         }
-        schema.iter().find(|(n, _)| n == c).map(|(_, t)| {
+        self.columns.iter().find(|(n, _)| n == c).map(|(_, t)| {
             if matches!(t.to_ascii_uppercase().as_str(), "REAL" | "INTEGER") {
                 Kind::Number
             } else {
                 Kind::Text
             }
         })
-    };
-    let known = |c: &str| kind(c).is_some();
-    // Quoted identifiers: a column name of the store cannot end up as SQL syntax.
-    let qualify = |c: &str| {
+    }
+
+    fn known(&self, c: &str) -> bool {
+        self.kind(c).is_some()
+    }
+
+    /// The column as a quoted identifier of its table: a column name of the store cannot
+    /// end up as SQL syntax.
+    fn qualify(c: &str) -> String {
         let q = c.replace('"', "\"\"");
         if c == "study" || c == "label" {
             format!("s.\"{q}\"")
         } else {
             format!("r.\"{q}\"")
         }
-    };
-    let known_list = || {
-        let mut k: Vec<&str> = schema.iter().map(|(n, _)| n.as_str()).collect();
-        if with_study {
+    }
+
+    /// The known column names, for messages.
+    fn known_list(&self) -> String {
+        let mut k: Vec<&str> = self.columns.iter().map(|(n, _)| n.as_str()).collect();
+        if self.with_study {
             k.extend(["study", "label"]);
         }
         k.join(", ")
-    };
+    }
+}
 
-    if let Some(st) = &a.study {
-        let found: Result<Option<i64>, _> = conn
-            .query_row("SELECT 1 FROM studies WHERE name = ?1", [st], |r| r.get(0))
-            .optional();
-        match found {
-            Ok(Some(_)) => {}
-            Ok(None) => {
-                return bad(format!(
-                    "--study: {}: no study `{st}` in this store ({})",
-                    a.db.display(),
-                    super::report::known_studies(&conn)
-                ))
-            }
-            Err(e) => {
-                return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
-            }
-        }
+/// A query's WHERE clauses and their bound values.
+#[derive(Default)]
+struct Clauses {
+    wheres: Vec<String>,
+    binds: Vec<Sql>,
+}
+
+impl Clauses {
+    /// Bind `v`; returns its placeholder.
+    fn bind(&mut self, v: Sql) -> String {
+        self.binds.push(v);
+        format!("?{}", self.binds.len())
     }
-    let mut columns: Vec<String> = if a.columns.trim() == "all" {
-        schema.iter().map(|(n, _)| n.clone()).collect()
-    } else {
-        a.columns
-            .split(',')
-            .map(|c| c.trim().to_string())
-            .filter(|c| !c.is_empty())
-            .collect()
+}
+
+pub fn run(a: Args) -> CliResult {
+    let conn = match Store::open_read_only(&a.db) {
+        Ok(c) => c,
+        Err(e) => return bad(e.to_string()),
     };
-    if columns.is_empty() {
-        return bad(format!(
-            "--columns `{}`: names no column (known: {})",
-            a.columns,
-            known_list()
-        ));
-    }
-    if with_study && a.columns == DEFAULT_COLUMNS {
-        columns.insert(1, "label".into());
-    }
-    for c in &columns {
-        if !known(c) {
+    let failed = |e: rusqlite::Error| CliError::Failed(format!("{}: {e}", a.db.display()));
+    let schema = Schema::read(&conn, a.study.is_some()).map_err(failed)?;
+    if let Some(st) = &a.study {
+        let found: Option<i64> = conn
+            .query_row("SELECT 1 FROM studies WHERE name = ?1", [st], |r| r.get(0))
+            .optional()
+            .map_err(failed)?;
+        if found.is_none() {
             return bad(format!(
-                "--columns: unknown column `{c}` (known: {})",
-                known_list()
+                "--study: {}: no study `{st}` in this store ({})",
+                a.db.display(),
+                super::report::known_studies(&conn)
             ));
         }
     }
-
-    let mut wheres: Vec<String> = Vec::new();
-    let mut binds: Vec<Sql> = Vec::new();
+    let columns = selected_columns(&a, &schema)?;
+    let from = if schema.with_study {
+        "runs r JOIN study_runs s ON s.key = r.key"
+    } else {
+        "runs r"
+    };
+    let mut cl = Clauses::default();
     if let Some(s) = &a.study {
-        binds.push(Sql::Text(s.clone()));
-        wheres.push(format!("s.study = ?{}", binds.len()));
+        let m = cl.bind(Sql::Text(s.clone()));
+        cl.wheres.push(format!("s.study = {m}"));
     }
     if !a.status.is_empty() {
         let mut marks = Vec::new();
@@ -241,111 +247,23 @@ pub fn run(a: Args) -> CliResult {
                     Status::names()
                 ));
             }
-            binds.push(Sql::Text(s.clone()));
-            marks.push(format!("?{}", binds.len()));
+            marks.push(cl.bind(Sql::Text(s.clone())));
         }
-        wheres.push(format!("r.status IN ({})", marks.join(", ")));
+        cl.wheres
+            .push(format!("r.status IN ({})", marks.join(", ")));
     }
-    let from = if with_study {
-        "runs r JOIN study_runs s ON s.key = r.key"
-    } else {
-        "runs r"
-    };
     for f in &a.filters {
-        let flt = match parse_filter(f, &kind) {
-            Ok(x) => x,
-            Err(e) if e.starts_with("unknown column") => {
-                return bad(format!("--filter `{f}`: {e} (known: {})", known_list()))
-            }
-            Err(e) => return bad(format!("--filter `{f}`: {e}")),
-        };
-        let col = qualify(&flt.column);
-        // An equality no run of the store (or study) can meet names the values there are.
-        if flt.op == "=" && flt.column != "status" {
-            let (q, study) = match &a.study {
-                Some(st) => (
-                    format!("SELECT 1 FROM {from} WHERE {col} = ?1 AND s.study = ?2 LIMIT 1"),
-                    Sql::Text(st.clone()),
-                ),
-                None => (
-                    format!("SELECT 1 FROM {from} WHERE {col} = ?1 AND ?2 IS NULL LIMIT 1"),
-                    Sql::Null,
-                ),
-            };
-            match conn
-                .query_row(&q, [&flt.value, &study], |r| r.get::<_, i64>(0))
-                .optional()
-            {
-                Ok(Some(_)) => {}
-                Ok(None) => {
-                    return bad(format!(
-                        "--filter `{f}`: no run has {} = {} ({})",
-                        flt.column,
-                        cell(&flt.value, true),
-                        some_values(&conn, &col, from)
-                    ))
-                }
-                Err(e) => {
-                    return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
-                }
-            }
-        }
-        binds.push(flt.value);
-        // `!=` keeps runs where the column is empty (SQL's `!=` would drop them).
-        let op = if flt.op == "!=" { "IS NOT" } else { flt.op };
-        wheres.push(format!("{col} {op} ?{}", binds.len()));
+        filter_clause(&a, &conn, &schema, from, f, &mut cl)?;
     }
     for rg in &a.ranges {
-        let parsed = rg
-            .split_once('=')
-            .and_then(|(c, r)| r.split_once("..").map(|(lo, hi)| (c.trim(), lo, hi)));
-        let Some((col, lo, hi)) = parsed else {
-            return bad(format!("--range `{rg}`: expected COLUMN=LOW..HIGH"));
-        };
-        match kind(col) {
-            None => {
-                return bad(format!(
-                    "--range `{rg}`: unknown column `{col}` (known: {})",
-                    known_list()
-                ))
-            }
-            Some(Kind::Text) => {
-                return bad(format!(
-                    "--range `{rg}`: `{col}` is a text column; a range needs a number column"
-                ))
-            }
-            Some(Kind::Number) => {}
-        }
-        if lo.trim().is_empty() && hi.trim().is_empty() {
-            return bad(format!("--range `{rg}`: give LOW, HIGH or both"));
-        }
-        if hi.starts_with('.') {
-            return bad(format!(
-                "--range `{rg}`: expected COLUMN=LOW..HIGH with two dots"
-            ));
-        }
-        if let (Ok(l), Ok(h)) = (lo.trim().parse::<f64>(), hi.trim().parse::<f64>()) {
-            if l > h {
-                return bad(format!("--range `{rg}`: LOW {l} is above HIGH {h}"));
-            }
-        }
-        for (v, op) in [(lo, ">="), (hi, "<=")] {
-            if v.trim().is_empty() {
-                continue;
-            }
-            match v.trim().parse::<f64>() {
-                Ok(x) if x.is_finite() => binds.push(Sql::Real(x)),
-                _ => return bad(format!("--range `{rg}`: `{v}` is not a finite number")),
-            }
-            wheres.push(format!("{} {op} ?{}", qualify(col), binds.len()));
-        }
+        range_clauses(&schema, rg, &mut cl)?;
     }
     let order = match &a.sort {
-        Some(c) if known(c) => qualify(c),
+        Some(c) if schema.known(c) => Schema::qualify(c),
         Some(c) => {
             return bad(format!(
                 "--sort: unknown column `{c}` (known: {})",
-                known_list()
+                schema.known_list()
             ))
         }
         None => "r.velocity_m_s, r.rock_dx_mm, r.eos, r.key".into(),
@@ -354,28 +272,25 @@ pub fn run(a: Args) -> CliResult {
         "SELECT {} FROM {from} {} ORDER BY {order}",
         columns
             .iter()
-            .map(|c| qualify(c))
+            .map(|c| Schema::qualify(c))
             .collect::<Vec<_>>()
             .join(", "),
-        if wheres.is_empty() {
+        if cl.wheres.is_empty() {
             String::new()
         } else {
-            format!("WHERE {}", wheres.join(" AND "))
+            format!("WHERE {}", cl.wheres.join(" AND "))
         },
     );
-    let rows: Result<Vec<Vec<Sql>>, rusqlite::Error> = conn.prepare(&sql).and_then(|mut st| {
-        let n = columns.len();
-        st.query_map(rusqlite::params_from_iter(binds.iter()), |r| {
-            (0..n).map(|k| r.get::<_, Sql>(k)).collect()
-        })?
-        .collect()
-    });
-    let rows = match rows {
-        Ok(r) => r,
-        Err(e) => {
-            return Err(CliError::Failed(format!("{}: {e}", a.db.display())));
-        }
-    };
+    let rows: Vec<Vec<Sql>> = conn
+        .prepare(&sql)
+        .and_then(|mut st| {
+            let n = columns.len();
+            st.query_map(rusqlite::params_from_iter(cl.binds.iter()), |r| {
+                (0..n).map(|k| r.get::<_, Sql>(k)).collect()
+            })?
+            .collect()
+        })
+        .map_err(failed)?;
     for (r, row) in rows.iter().enumerate() {
         for (c, x) in columns.iter().zip(row) {
             if let Sql::Text(t) = x {
@@ -388,7 +303,144 @@ pub fn run(a: Args) -> CliResult {
             }
         }
     }
-    match a.format {
+    print_rows(a.format, &columns, &rows)
+}
+
+/// The columns to show: `--columns` (or all), each checked against the schema.
+fn selected_columns(a: &Args, schema: &Schema) -> Result<Vec<String>, CliError> {
+    let mut columns: Vec<String> = if a.columns.trim() == "all" {
+        schema.columns.iter().map(|(n, _)| n.clone()).collect()
+    } else {
+        a.columns
+            .split(',')
+            .map(|c| c.trim().to_string())
+            .filter(|c| !c.is_empty())
+            .collect()
+    };
+    if columns.is_empty() {
+        return Err(CliError::BadInput(format!(
+            "--columns `{}`: names no column (known: {})",
+            a.columns,
+            schema.known_list()
+        )));
+    }
+    if schema.with_study && a.columns == DEFAULT_COLUMNS {
+        columns.insert(1, "label".into());
+    }
+    for c in &columns {
+        if !schema.known(c) {
+            return Err(CliError::BadInput(format!(
+                "--columns: unknown column `{c}` (known: {})",
+                schema.known_list()
+            )));
+        }
+    }
+    Ok(columns)
+}
+
+/// One `--filter`: parsed, and for `=`, checked to be met by some stored run (else the
+/// error lists the values there are).
+fn filter_clause(
+    a: &Args,
+    conn: &rusqlite::Connection,
+    schema: &Schema,
+    from: &str,
+    f: &str,
+    cl: &mut Clauses,
+) -> Result<(), CliError> {
+    let flt = match parse_filter(f, &|c| schema.kind(c)) {
+        Ok(x) => x,
+        Err(e) if e.starts_with("unknown column") => {
+            return Err(CliError::BadInput(format!(
+                "--filter `{f}`: {e} (known: {})",
+                schema.known_list()
+            )))
+        }
+        Err(e) => return Err(CliError::BadInput(format!("--filter `{f}`: {e}"))),
+    };
+    let col = Schema::qualify(&flt.column);
+    // An equality no run of the store (or study) can meet names the values there are.
+    if flt.op == "=" && flt.column != "status" {
+        let (q, study) = match &a.study {
+            Some(st) => (
+                format!("SELECT 1 FROM {from} WHERE {col} = ?1 AND s.study = ?2 LIMIT 1"),
+                Sql::Text(st.clone()),
+            ),
+            None => (
+                format!("SELECT 1 FROM {from} WHERE {col} = ?1 AND ?2 IS NULL LIMIT 1"),
+                Sql::Null,
+            ),
+        };
+        let met = conn
+            .query_row(&q, [&flt.value, &study], |r| r.get::<_, i64>(0))
+            .optional()
+            .map_err(|e| CliError::Failed(format!("{}: {e}", a.db.display())))?;
+        if met.is_none() {
+            return Err(CliError::BadInput(format!(
+                "--filter `{f}`: no run has {} = {} ({})",
+                flt.column,
+                cell(&flt.value, true),
+                some_values(conn, &col, from)
+            )));
+        }
+    }
+    let m = cl.bind(flt.value);
+    // `!=` keeps runs where the column is empty (SQL's `!=` would drop them).
+    let op = if flt.op == "!=" { "IS NOT" } else { flt.op };
+    cl.wheres.push(format!("{col} {op} {m}"));
+    Ok(())
+}
+
+/// One `--range COLUMN=LOW..HIGH` (either bound may be left out) on a number column.
+fn range_clauses(schema: &Schema, rg: &str, cl: &mut Clauses) -> Result<(), CliError> {
+    let bad = |m: String| Err(CliError::BadInput(format!("--range `{rg}`: {m}")));
+    let parsed = rg
+        .split_once('=')
+        .and_then(|(c, r)| r.split_once("..").map(|(lo, hi)| (c.trim(), lo, hi)));
+    let Some((col, lo, hi)) = parsed else {
+        return bad("expected COLUMN=LOW..HIGH".into());
+    };
+    match schema.kind(col) {
+        None => {
+            return bad(format!(
+                "unknown column `{col}` (known: {})",
+                schema.known_list()
+            ))
+        }
+        Some(Kind::Text) => {
+            return bad(format!(
+                "`{col}` is a text column; a range needs a number column"
+            ))
+        }
+        Some(Kind::Number) => {}
+    }
+    if lo.trim().is_empty() && hi.trim().is_empty() {
+        return bad("give LOW, HIGH or both".into());
+    }
+    if hi.starts_with('.') {
+        return bad("expected COLUMN=LOW..HIGH with two dots".into());
+    }
+    if let (Ok(l), Ok(h)) = (lo.trim().parse::<f64>(), hi.trim().parse::<f64>()) {
+        if l > h {
+            return bad(format!("LOW {l} is above HIGH {h}"));
+        }
+    }
+    for (v, op) in [(lo, ">="), (hi, "<=")] {
+        if v.trim().is_empty() {
+            continue;
+        }
+        let m = match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => cl.bind(Sql::Real(x)),
+            _ => return bad(format!("`{v}` is not a finite number")),
+        };
+        cl.wheres.push(format!("{} {op} {m}", Schema::qualify(col)));
+    }
+    Ok(())
+}
+
+/// The rows on stdout as JSON, CSV or an aligned table (with the run count on stderr).
+fn print_rows(format: Format, columns: &[String], rows: &[Vec<Sql>]) -> CliResult {
+    match format {
         Format::Json => {
             let v: Vec<serde_json::Value> = rows
                 .iter()
@@ -410,7 +462,7 @@ pub fn run(a: Args) -> CliResult {
                 .iter()
                 .map(|r| r.iter().map(|x| cell(x, false)).collect())
                 .collect();
-            if let Err(code) = out::print(&csv(&columns, &text)) {
+            if let Err(code) = out::print(&csv(columns, &text)) {
                 return Ok(code);
             }
         }
@@ -428,7 +480,7 @@ pub fn run(a: Args) -> CliResult {
                         .collect()
                 })
                 .collect();
-            if let Err(code) = out::print(&render(&columns, &text)) {
+            if let Err(code) = out::print(&render(columns, &text)) {
                 return Ok(code);
             }
             eprintln!("{} runs", rows.len());

@@ -404,272 +404,316 @@ fn convergence(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             2,
             format!("Convergence under refinement ({})", group_title(&key)),
         );
-        let spacing = |r: &Run| r.rock_dx_mm.unwrap_or(f64::NAN);
-        let mut vt = Table::new(
-            &format!("{tag}_values"),
-            &["rock_dx_mm", "water_dx_mm", "particles", "wall_time_s"],
-        );
+        conv_values(cx, &tag, &g);
+        let extrapolated = conv_orders(cx, &tag, &g);
+        conv_charts(cx, &tag, &g)?;
+        runtime_vs_richardson(cx, &tag, &g, &extrapolated)?;
+        runtime_vs_exact(cx, &tag, &g)?;
+        paper_table6(cx, &tag, &g);
+    }
+    Ok(())
+}
+
+/// Rock spacing of a run [mm] (NaN when not stored).
+fn spacing(r: &Run) -> f64 {
+    r.rock_dx_mm.unwrap_or(f64::NAN)
+}
+
+/// The metrics of every spacing, with particles and wall time.
+fn conv_values(cx: &mut Ctx, tag: &str, g: &[&Run]) {
+    let mut vt = Table::new(
+        &format!("{tag}_values"),
+        &["rock_dx_mm", "water_dx_mm", "particles", "wall_time_s"],
+    );
+    for (m, _) in conv_metrics() {
+        vt.header.push(m.to_string());
+    }
+    for r in g {
+        let mut row: Vec<Cell> = vec![
+            r.rock_dx_mm.into(),
+            r.water_dx_mm.into(),
+            r.particles.map(|x| x as f64).into(),
+            r.wall_time_s.into(),
+        ];
         for (m, _) in conv_metrics() {
-            vt.header.push(m.to_string());
+            row.push(r.metric(m).into());
         }
-        for r in &g {
-            let mut row: Vec<Cell> = vec![
-                r.rock_dx_mm.into(),
-                r.water_dx_mm.into(),
-                r.particles.map(|x| x as f64).into(),
-                r.wall_time_s.into(),
-            ];
-            for (m, _) in conv_metrics() {
-                row.push(r.metric(m).into());
+        vt.rows.push(row);
+    }
+    cx.doc.table(vt);
+}
+
+/// Observed order, Richardson extrapolation and GCI of each metric from the three finest
+/// spacings; returns the extrapolated values of the monotone metrics.
+fn conv_orders(cx: &mut Ctx, tag: &str, g: &[&Run]) -> BTreeMap<&'static str, f64> {
+    let mut ct = Table::new(
+        tag,
+        &[
+            "metric",
+            "h1_mm",
+            "h2_mm",
+            "h3_mm",
+            "f1",
+            "f2",
+            "f3",
+            "observed_order",
+            "richardson",
+            "gci_fine_pct",
+            "monotone",
+        ],
+    );
+    let mut extrapolated: BTreeMap<&str, f64> = BTreeMap::new();
+    if g.len() < 3 {
+        cx.doc
+            .warn("fewer than three spacings: no observed order or Richardson estimate");
+    }
+    for (m, label) in conv_metrics() {
+        let pts: Vec<(f64, f64)> = g
+            .iter()
+            .filter_map(|r| Some((spacing(r), r.metric(m)?)))
+            .collect();
+        let Some(c) = three_grid(&pts) else { continue };
+        if c.f[0] == c.f[1] && c.f[1] == c.f[2] {
+            // Identical on the three finest spacings (e.g. no cut at all): nothing to estimate.
+            continue;
+        }
+        ct.rows.push(vec![
+            Cell::from(m),
+            c.h[0].into(),
+            c.h[1].into(),
+            c.h[2].into(),
+            c.f[0].into(),
+            c.f[1].into(),
+            c.f[2].into(),
+            c.order.into(),
+            c.extrapolated.into(),
+            (100.0 * c.gci_fine).into(),
+            Cell::from(if c.monotone { "yes" } else { "no" }),
+        ]);
+        if !c.monotone {
+            cx.doc.warn(format!(
+                "{label}: not monotone over the three finest spacings ({}, {}, {}): no order or extrapolation",
+                fmt_num(c.f[0]), fmt_num(c.f[1]), fmt_num(c.f[2])
+            ));
+        } else if c.extrapolated.is_finite() {
+            extrapolated.insert(m, c.extrapolated);
+        }
+    }
+    if !ct.rows.is_empty() {
+        cx.doc.p(
+            "Observed order p, Richardson extrapolation and the fine-grid GCI (safety factor \
+             1.25) from the three finest spacings, after Celik et al. (2008).",
+        );
+        cx.doc.table(ct);
+    }
+    extrapolated
+}
+
+/// Pressures and cut size against spacing, log–log.
+fn conv_charts(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportError> {
+    let (pressures, cut): (Vec<_>, Vec<_>) = conv_metrics()
+        .into_iter()
+        .filter(|(m, _)| m.ends_with("_pa") || m.starts_with("cut_"))
+        .partition(|(m, _)| m.ends_with("_pa"));
+    for (stem, title, ms) in [
+        ("pressures", "Peak pressures against spacing", &pressures),
+        ("cut", "Cut size against spacing", &cut),
+    ] {
+        let series: Vec<Series> = ms
+            .iter()
+            .map(|(m, label)| {
+                Series::new(
+                    label.to_string(),
+                    g.iter()
+                        .filter_map(|r| Some((spacing(r), r.metric(m)?)))
+                        .collect(),
+                    Mark::LinePoints,
+                )
+            })
+            .collect();
+        if series.iter().all(|s| s.points.iter().all(|p| p.1 <= 0.0)) {
+            continue;
+        }
+        cx.chart(
+            &format!("{tag}_{stem}"),
+            &Chart {
+                title: title.into(),
+                x_label: "rock spacing Δx [mm]".into(),
+                y_label: if stem == "cut" {
+                    "length [mm]".into()
+                } else {
+                    "stress [Pa]".into()
+                },
+                series,
+                log_x: true,
+                log_y: true,
+                legend: Legend::UpperLeft,
+            },
+            &format!("{title} (log–log)."),
+        )?;
+    }
+    Ok(())
+}
+
+/// Run time against the error from the Richardson estimate.
+fn runtime_vs_richardson(
+    cx: &mut Ctx,
+    tag: &str,
+    g: &[&Run],
+    extrapolated: &BTreeMap<&'static str, f64>,
+) -> Result<(), ReportError> {
+    // Run time against error.
+    if !extrapolated.is_empty() {
+        let mut rt = Table::new(
+            &format!("{tag}_runtime_error"),
+            &["rock_dx_mm", "wall_time_s"],
+        );
+        for m in extrapolated.keys() {
+            rt.header.push(format!("{m}_error_pct"));
+        }
+        let mut series: Vec<Series> = extrapolated
+            .keys()
+            .map(|m| Series::new(m.to_string(), Vec::new(), Mark::LinePoints))
+            .collect();
+        for r in g {
+            let mut row: Vec<Cell> = vec![r.rock_dx_mm.into(), r.wall_time_s.into()];
+            for (s, (m, ext)) in series.iter_mut().zip(extrapolated) {
+                let err = r.metric(m).map(|f| 100.0 * ((f - ext) / ext).abs());
+                row.push(err.into());
+                if let (Some(w), Some(e)) = (r.wall_time_s, err) {
+                    s.points.push((w, e));
+                }
             }
-            vt.rows.push(row);
+            rt.rows.push(row);
         }
-        cx.doc.table(vt);
-        let mut ct = Table::new(
-            &tag,
+        cx.doc.h(3, "Run time against error");
+        cx.doc.p("Error of each run against the Richardson estimate, with its wall time: pick the cheapest spacing that meets the accuracy you need.");
+        cx.doc.table(rt);
+        cx.chart(
+            &format!("{tag}_runtime_error"),
+            &Chart {
+                title: "Run time against error (vs Richardson estimate)".into(),
+                x_label: "wall time [s]".into(),
+                y_label: "error [%]".into(),
+                series,
+                log_x: true,
+                log_y: true,
+                legend: Legend::LowerLeft,
+            },
+            "Run time against error, log–log.",
+        )?;
+    }
+    Ok(())
+}
+
+/// Run time against the error from the exact 1D impact pressure.
+fn runtime_vs_exact(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportError> {
+    // Against the exact 1D impact where the scene has one.
+    if g.iter().all(|r| r.references().exact_1d) {
+        let mut ot = Table::new(
+            &format!("{tag}_runtime_error_exact"),
             &[
-                "metric",
-                "h1_mm",
-                "h2_mm",
-                "h3_mm",
-                "f1",
-                "f2",
-                "f3",
-                "observed_order",
-                "richardson",
-                "gci_fine_pct",
-                "monotone",
+                "rock_dx_mm",
+                "water_dx_mm",
+                "wall_time_s",
+                "exact_pa",
+                "water_error_pct",
+                "rock_error_pct",
             ],
         );
-        let mut extrapolated: BTreeMap<&str, f64> = BTreeMap::new();
-        if g.len() < 3 {
-            cx.doc
-                .warn("fewer than three spacings: no observed order or Richardson estimate");
-        }
-        for (m, label) in conv_metrics() {
-            let pts: Vec<(f64, f64)> = g
-                .iter()
-                .filter_map(|r| Some((spacing(r), r.metric(m)?)))
-                .collect();
-            let Some(c) = three_grid(&pts) else { continue };
-            if c.f[0] == c.f[1] && c.f[1] == c.f[2] {
-                // Identical on the three finest spacings (e.g. no cut at all): nothing to estimate.
-                continue;
-            }
-            ct.rows.push(vec![
-                Cell::from(m),
-                c.h[0].into(),
-                c.h[1].into(),
-                c.h[2].into(),
-                c.f[0].into(),
-                c.f[1].into(),
-                c.f[2].into(),
-                c.order.into(),
-                c.extrapolated.into(),
-                (100.0 * c.gci_fine).into(),
-                Cell::from(if c.monotone { "yes" } else { "no" }),
+        let (mut sw, mut sr) = (Vec::new(), Vec::new());
+        for r in g {
+            let exact = match (materials(r), r.velocity_m_s) {
+                (Some((f, s)), Some(v)) => oracle::plane_impact(&f, &s, v).pressure_pa,
+                _ => continue,
+            };
+            let err = |x: Option<f64>| x.map(|x| 100.0 * ((x - exact) / exact).abs());
+            let (ew, er) = (
+                err(r.metric("peak_water_pressure_pa")),
+                err(r.metric("peak_rock_compressive_syy_pa")),
+            );
+            ot.rows.push(vec![
+                r.rock_dx_mm.into(),
+                r.water_dx_mm.into(),
+                r.wall_time_s.into(),
+                Cell::Num(exact),
+                ew.into(),
+                er.into(),
             ]);
-            if !c.monotone {
-                cx.doc.warn(format!(
-                    "{label}: not monotone over the three finest spacings ({}, {}, {}): no order or extrapolation",
-                    fmt_num(c.f[0]), fmt_num(c.f[1]), fmt_num(c.f[2])
-                ));
-            } else if c.extrapolated.is_finite() {
-                extrapolated.insert(m, c.extrapolated);
-            }
-        }
-        if !ct.rows.is_empty() {
-            cx.doc.p(
-                "Observed order p, Richardson extrapolation and the fine-grid GCI (safety factor \
-                 1.25) from the three finest spacings, after Celik et al. (2008).",
-            );
-            cx.doc.table(ct);
-        }
-        let (pressures, cut): (Vec<_>, Vec<_>) = conv_metrics()
-            .into_iter()
-            .filter(|(m, _)| m.ends_with("_pa") || m.starts_with("cut_"))
-            .partition(|(m, _)| m.ends_with("_pa"));
-        for (stem, title, ms) in [
-            ("pressures", "Peak pressures against spacing", &pressures),
-            ("cut", "Cut size against spacing", &cut),
-        ] {
-            let series: Vec<Series> = ms
-                .iter()
-                .map(|(m, label)| {
-                    Series::new(
-                        label.to_string(),
-                        g.iter()
-                            .filter_map(|r| Some((spacing(r), r.metric(m)?)))
-                            .collect(),
-                        Mark::LinePoints,
-                    )
-                })
-                .collect();
-            if series.iter().all(|s| s.points.iter().all(|p| p.1 <= 0.0)) {
-                continue;
-            }
-            cx.chart(
-                &format!("{tag}_{stem}"),
-                &Chart {
-                    title: title.into(),
-                    x_label: "rock spacing Δx [mm]".into(),
-                    y_label: if stem == "cut" {
-                        "length [mm]".into()
-                    } else {
-                        "stress [Pa]".into()
-                    },
-                    series,
-                    log_x: true,
-                    log_y: true,
-                    legend: Legend::UpperLeft,
-                },
-                &format!("{title} (log–log)."),
-            )?;
-        }
-        // Run time against error.
-        if !extrapolated.is_empty() {
-            let mut rt = Table::new(
-                &format!("{tag}_runtime_error"),
-                &["rock_dx_mm", "wall_time_s"],
-            );
-            for m in extrapolated.keys() {
-                rt.header.push(format!("{m}_error_pct"));
-            }
-            let mut series: Vec<Series> = extrapolated
-                .keys()
-                .map(|m| Series::new(m.to_string(), Vec::new(), Mark::LinePoints))
-                .collect();
-            for r in &g {
-                let mut row: Vec<Cell> = vec![r.rock_dx_mm.into(), r.wall_time_s.into()];
-                for (s, (m, ext)) in series.iter_mut().zip(&extrapolated) {
-                    let err = r.metric(m).map(|f| 100.0 * ((f - ext) / ext).abs());
-                    row.push(err.into());
-                    if let (Some(w), Some(e)) = (r.wall_time_s, err) {
-                        s.points.push((w, e));
-                    }
+            if let Some(w) = r.wall_time_s {
+                if let Some(e) = ew {
+                    sw.push((w, e));
                 }
-                rt.rows.push(row);
+                if let Some(e) = er {
+                    sr.push((w, e));
+                }
             }
-            cx.doc.h(3, "Run time against error");
-            cx.doc.p("Error of each run against the Richardson estimate, with its wall time: pick the cheapest spacing that meets the accuracy you need.");
-            cx.doc.table(rt);
+        }
+        if !ot.rows.is_empty() {
+            cx.doc
+                .h(3, "Run time against error (vs the exact 1D impact)");
+            cx.doc.p("Error of the contact-window peaks (water pressure, rock −σyy) against the exact 1D impact pressure, with each run's wall time.");
+            cx.doc.table(ot);
             cx.chart(
-                &format!("{tag}_runtime_error"),
+                &format!("{tag}_runtime_error_exact"),
                 &Chart {
-                    title: "Run time against error (vs Richardson estimate)".into(),
+                    title: "Run time against error (vs exact 1D impact)".into(),
                     x_label: "wall time [s]".into(),
                     y_label: "error [%]".into(),
-                    series,
+                    series: vec![
+                        Series::new("water pressure", sw, Mark::LinePoints),
+                        Series::new("rock −σyy", sr, Mark::LinePoints),
+                    ],
                     log_x: true,
                     log_y: true,
                     legend: Legend::LowerLeft,
                 },
-                "Run time against error, log–log.",
+                "Run time against error against the exact solution, log–log.",
             )?;
-        }
-        // Against the exact 1D impact where the scene has one.
-        if g.iter().all(|r| r.references().exact_1d) {
-            let mut ot = Table::new(
-                &format!("{tag}_runtime_error_exact"),
-                &[
-                    "rock_dx_mm",
-                    "water_dx_mm",
-                    "wall_time_s",
-                    "exact_pa",
-                    "water_error_pct",
-                    "rock_error_pct",
-                ],
-            );
-            let (mut sw, mut sr) = (Vec::new(), Vec::new());
-            for r in &g {
-                let exact = match (materials(r), r.velocity_m_s) {
-                    (Some((f, s)), Some(v)) => oracle::plane_impact(&f, &s, v).pressure_pa,
-                    _ => continue,
-                };
-                let err = |x: Option<f64>| x.map(|x| 100.0 * ((x - exact) / exact).abs());
-                let (ew, er) = (
-                    err(r.metric("peak_water_pressure_pa")),
-                    err(r.metric("peak_rock_compressive_syy_pa")),
-                );
-                ot.rows.push(vec![
-                    r.rock_dx_mm.into(),
-                    r.water_dx_mm.into(),
-                    r.wall_time_s.into(),
-                    Cell::Num(exact),
-                    ew.into(),
-                    er.into(),
-                ]);
-                if let Some(w) = r.wall_time_s {
-                    if let Some(e) = ew {
-                        sw.push((w, e));
-                    }
-                    if let Some(e) = er {
-                        sr.push((w, e));
-                    }
-                }
-            }
-            if !ot.rows.is_empty() {
-                cx.doc
-                    .h(3, "Run time against error (vs the exact 1D impact)");
-                cx.doc.p("Error of the contact-window peaks (water pressure, rock −σyy) against the exact 1D impact pressure, with each run's wall time.");
-                cx.doc.table(ot);
-                cx.chart(
-                    &format!("{tag}_runtime_error_exact"),
-                    &Chart {
-                        title: "Run time against error (vs exact 1D impact)".into(),
-                        x_label: "wall time [s]".into(),
-                        y_label: "error [%]".into(),
-                        series: vec![
-                            Series::new("water pressure", sw, Mark::LinePoints),
-                            Series::new("rock −σyy", sr, Mark::LinePoints),
-                        ],
-                        log_x: true,
-                        log_y: true,
-                        legend: Legend::LowerLeft,
-                    },
-                    "Run time against error against the exact solution, log–log.",
-                )?;
-            }
-        }
-        // Paper Table 6.
-        let mut pt = Table::new(
-            &format!("{tag}_paper_table6"),
-            &[
-                "rock_dx_mm",
-                "water_dx_mm",
-                "particles",
-                "paper_particles",
-                "width_mm",
-                "paper_width_mm",
-                "depth_mm",
-                "paper_depth_mm",
-            ],
-        );
-        for (rd, wd, np, pw, pd) in paper::TABLE6 {
-            if let Some(r) = g.iter().find(|r| {
-                close(r.rock_dx_mm, rd)
-                    && close(r.water_dx_mm, wd)
-                    && close(r.velocity_m_s, 885.0)
-                    && (r.end_time_us - 4.2).abs() < 1e-9
-            }) {
-                pt.rows.push(vec![
-                    Cell::Num(rd),
-                    Cell::Num(wd),
-                    r.particles.map(|x| x as f64).into(),
-                    Cell::Num(np),
-                    r.metric("cut_width_mm").into(),
-                    Cell::Num(pw),
-                    r.metric("cut_depth_mm").into(),
-                    Cell::Num(pd),
-                ]);
-            }
-        }
-        if !pt.rows.is_empty() {
-            cx.doc.h(3, "Against the paper's Table 6");
-            cx.doc.table(pt);
         }
     }
     Ok(())
+}
+
+/// The paper's Table 6 beside the runs at its spacings.
+fn paper_table6(cx: &mut Ctx, tag: &str, g: &[&Run]) {
+    // Paper Table 6.
+    let mut pt = Table::new(
+        &format!("{tag}_paper_table6"),
+        &[
+            "rock_dx_mm",
+            "water_dx_mm",
+            "particles",
+            "paper_particles",
+            "width_mm",
+            "paper_width_mm",
+            "depth_mm",
+            "paper_depth_mm",
+        ],
+    );
+    for (rd, wd, np, pw, pd) in paper::TABLE6 {
+        if let Some(r) = g.iter().find(|r| {
+            close(r.rock_dx_mm, rd)
+                && close(r.water_dx_mm, wd)
+                && close(r.velocity_m_s, 885.0)
+                && (r.end_time_us - 4.2).abs() < 1e-9
+        }) {
+            pt.rows.push(vec![
+                Cell::Num(rd),
+                Cell::Num(wd),
+                r.particles.map(|x| x as f64).into(),
+                Cell::Num(np),
+                r.metric("cut_width_mm").into(),
+                Cell::Num(pw),
+                r.metric("cut_depth_mm").into(),
+                Cell::Num(pd),
+            ]);
+        }
+    }
+    if !pt.rows.is_empty() {
+        cx.doc.h(3, "Against the paper's Table 6");
+        cx.doc.table(pt);
+    }
 }
 
 /// Water and rock of a stored run's scene, where its template has one of each.
