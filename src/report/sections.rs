@@ -586,20 +586,16 @@ fn runtime_vs_richardson(
             }
             rt.rows.push(row);
         }
-        cx.doc.h(3, "Run time against error");
-        cx.doc.p("Error of each run against the Richardson estimate, with its wall time: pick the cheapest spacing that meets the accuracy you need.");
-        cx.doc.table(rt);
-        cx.chart(
+        runtime_chart(
+            cx,
+            (
+                "Run time against error",
+                "Error of each run against the Richardson estimate, with its wall time: pick the cheapest spacing that meets the accuracy you need.",
+            ),
+            rt,
             &format!("{tag}_runtime_error"),
-            &Chart {
-                title: "Run time against error (vs Richardson estimate)".into(),
-                x_label: "wall time [s]".into(),
-                y_label: "error [%]".into(),
-                series,
-                log_x: true,
-                log_y: true,
-                legend: Legend::LowerLeft,
-            },
+            "Run time against error (vs Richardson estimate)",
+            series,
             "Run time against error, log–log.",
         )?;
     }
@@ -650,29 +646,53 @@ fn runtime_vs_exact(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportErr
             }
         }
         if !ot.rows.is_empty() {
-            cx.doc
-                .h(3, "Run time against error (vs the exact 1D impact)");
-            cx.doc.p("Error of the contact-window peaks (water pressure, rock −σyy) against the exact 1D impact pressure, with each run's wall time.");
-            cx.doc.table(ot);
-            cx.chart(
+            runtime_chart(
+                cx,
+                (
+                    "Run time against error (vs the exact 1D impact)",
+                    "Error of the contact-window peaks (water pressure, rock −σyy) against the exact 1D impact pressure, with each run's wall time.",
+                ),
+                ot,
                 &format!("{tag}_runtime_error_exact"),
-                &Chart {
-                    title: "Run time against error (vs exact 1D impact)".into(),
-                    x_label: "wall time [s]".into(),
-                    y_label: "error [%]".into(),
-                    series: vec![
-                        Series::new("water pressure", sw, Mark::LinePoints),
-                        Series::new("rock −σyy", sr, Mark::LinePoints),
-                    ],
-                    log_x: true,
-                    log_y: true,
-                    legend: Legend::LowerLeft,
-                },
+                "Run time against error (vs exact 1D impact)",
+                vec![
+                    Series::new("water pressure", sw, Mark::LinePoints),
+                    Series::new("rock −σyy", sr, Mark::LinePoints),
+                ],
                 "Run time against error against the exact solution, log–log.",
             )?;
         }
     }
     Ok(())
+}
+
+/// A run-time-against-error subsection: its heading and text, the table, and error [%]
+/// against wall time [s], log–log.
+fn runtime_chart(
+    cx: &mut Ctx,
+    (heading, text): (&str, &str),
+    table: Table,
+    stem: &str,
+    title: &str,
+    series: Vec<Series>,
+    caption: &str,
+) -> Result<(), ReportError> {
+    cx.doc.h(3, heading);
+    cx.doc.p(text);
+    cx.doc.table(table);
+    cx.chart(
+        stem,
+        &Chart {
+            title: title.into(),
+            x_label: "wall time [s]".into(),
+            y_label: "error [%]".into(),
+            series,
+            log_x: true,
+            log_y: true,
+            legend: Legend::LowerLeft,
+        },
+        caption,
+    )
 }
 
 /// The paper's Table 6 beside the runs at its spacings.
