@@ -169,6 +169,23 @@ fn paper(velocity: f64, standoff_mm: f64, end_us: f64) -> jetcut::engine::Job {
     )
 }
 
+/// Momentum with fixed walls: the bodies' own balance closes to round-off once the impulse
+/// the walls gave them is taken apart, and that impulse is what `momentum_drift_rel` shows
+/// (the paper case: the jet pushes the block into its walls).
+#[test]
+fn momentum_balance_closes_with_the_wall_impulse_apart() {
+    let r = common::run(&paper(885.0, 0.2, 1.0));
+    let free = r.run.free_body_momentum_drift_rel.expect("recorded");
+    let wall = r.run.wall_impulse_rel.expect("recorded");
+    assert!(free < 1e-12, "free-body momentum drift {free:e}");
+    assert!(wall > 1e-3, "the walls took up momentum: {wall:e}");
+    assert!(
+        (r.run.momentum_drift_rel - wall).abs() <= free + 1e-15,
+        "drift {} vs wall impulse {wall}",
+        r.run.momentum_drift_rel
+    );
+}
+
 /// Verification 5: the same job gives bit-identical results with 1, 2 and 3 threads: the paper
 /// case, and a fine one (50 592 particles) whose cell sort and energy sums run in pieces.
 #[test]

@@ -81,6 +81,10 @@ pub struct Monitor<'a> {
     mv0: f64,
     mass: f64,
     max_momentum_drift: f64,
+    /// Impulse the fixed walls gave the bodies so far, `Σ_steps Δt Σ_i m_i a_wall,i` [N s/m].
+    wall_impulse: [f64; 2],
+    max_free_drift: f64,
+    max_wall_impulse: f64,
     mass0: f64,
     /// Particle snapshots every this many seconds after the origin (None: none).
     snapshot_interval: Option<f64>,
@@ -179,6 +183,9 @@ impl<'a> Monitor<'a> {
             mv0: 0.0,
             mass: 0.0,
             max_momentum_drift: 0.0,
+            wall_impulse: [0.0, 0.0],
+            max_free_drift: 0.0,
+            max_wall_impulse: 0.0,
             mass0,
             snapshot_interval,
             next_snapshot: 0.0,
@@ -191,6 +198,17 @@ impl<'a> Monitor<'a> {
     /// Largest relative growth of total energy so far.
     pub fn energy_growth(&self) -> f64 {
         self.max_growth.max(0.0)
+    }
+
+    /// Add one step's wall impulse: the corrector's wall accelerations of the bodies times
+    /// their masses and `dt` (the update `v += dt a` of the corrector), summed in particle
+    /// order.
+    pub fn add_wall_impulse(&mut self, props: &Props, r: &Rates, dt: f64) {
+        let [jx, jy] = ordered_sum(props.len(), |i| {
+            [props.mass[i] * r.wall_ax[i], props.mass[i] * r.wall_ay[i]]
+        });
+        self.wall_impulse[0] += dt * jx;
+        self.wall_impulse[1] += dt * jy;
     }
 
     pub fn energy(&mut self, parts: &Particles, d: &Derived, t: f64) {
@@ -259,6 +277,13 @@ impl<'a> Monitor<'a> {
                 self.max_momentum_drift = self
                     .max_momentum_drift
                     .max((dx * dx + dy * dy).sqrt() / scale);
+                // The same without what the walls gave: the bodies' own balance.
+                let [jx, jy] = self.wall_impulse;
+                let (fx, fy) = (dx - jx, dy - jy);
+                self.max_free_drift = self.max_free_drift.max((fx * fx + fy * fy).sqrt() / scale);
+                self.max_wall_impulse = self
+                    .max_wall_impulse
+                    .max((jx * jx + jy * jy).sqrt() / scale);
             }
         }
     }
@@ -439,6 +464,8 @@ impl<'a> Monitor<'a> {
         let run = RunFigures {
             mass_drift_rel: (mass1 - self.mass0) / self.mass0,
             momentum_drift_rel: self.max_momentum_drift,
+            free_body_momentum_drift_rel: Some(self.max_free_drift),
+            wall_impulse_rel: Some(self.max_wall_impulse),
             ..Default::default()
         };
         let final_state = final_state.then(|| state_of(self.scene, parts, d, t));

@@ -327,8 +327,17 @@ pub struct RunFigures {
     pub pair_evaluations_per_s: f64,
     /// (Σm(end) − Σm(start))/Σm(start).
     pub mass_drift_rel: f64,
-    /// max_t |P(t) − P(0) − M g t| / Σ m|v(0)| over non-wall particles.
+    /// max_t |P(t) − P(0) − M g t| / Σ m|v(0)| over non-wall particles: with fixed walls in
+    /// the scene this includes the momentum the walls took up (see the two below).
     pub momentum_drift_rel: f64,
+    /// max_t |P(t) − P(0) − M g t − J(t)| / Σ m|v(0)|, with J the impulse the fixed walls gave
+    /// the bodies: the free bodies' own momentum balance (round-off for a conservative
+    /// scheme). None in results stored before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_body_momentum_drift_rel: Option<f64>,
+    /// max_t |J(t)| / Σ m|v(0)|: the impulse the fixed walls gave the bodies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_impulse_rel: Option<f64>,
     /// The assembled scheme: terms per phase pair.
     pub terms: Vec<String>,
 }

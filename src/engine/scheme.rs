@@ -35,6 +35,9 @@ pub struct Rates {
     pub ds: Vec<[f64; 4]>,
     /// Effective strain rate (solids) [1/s].
     pub strain_rate: Vec<f64>,
+    /// The part of (ax, ay) from wall neighbours [m/s²] (0 for walls), for the wall impulse.
+    pub wall_ax: Vec<f64>,
+    pub wall_ay: Vec<f64>,
     /// Pairs evaluated in this call.
     pub pairs: u64,
     /// Pairs within the support not evaluated because both particles were at rest state with
@@ -369,6 +372,8 @@ impl Scheme {
             &mut out.ay,
             &mut out.de,
             &mut out.strain_rate,
+            &mut out.wall_ax,
+            &mut out.wall_ay,
         ] {
             resize_zeroed(v, n, 0.0);
         }
@@ -383,6 +388,8 @@ impl Scheme {
             out.de.par_iter_mut(),
             out.ds.par_iter_mut(),
             out.strain_rate.par_iter_mut(),
+            out.wall_ax.par_iter_mut(),
+            out.wall_ay.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
@@ -391,10 +398,15 @@ impl Scheme {
             .with_max_len(256)
             .map_init(
                 Within::default,
-                |buf, (i, (drho, ax, ay, de, ds, strain))| {
+                |buf, (i, (drho, ax, ay, de, ds, strain, wall_ax, wall_ay))| {
                     let (acc, pairs, skipped) =
                         self.pair_loop_any(&fields, grid, &quiescent, buf, i, periodic, vector);
                     *drho = acc.drho;
+                    [*wall_ax, *wall_ay] = if props.phase[i] == Phase::Wall {
+                        [0.0, 0.0]
+                    } else {
+                        acc.wall
+                    };
                     match props.phase[i] {
                         Phase::Wall => {
                             (*ax, *ay, *de, *ds, *strain) = (0.0, 0.0, 0.0, [0.0; 4], 0.0);
@@ -654,7 +666,18 @@ impl Scheme {
                 if uniform {
                     // Lanes past n hold earlier candidates of this buffer (valid indices):
                     // computed, never added.
-                    self.eval_pairs::<L>(f, &row[pj.index()], i, buf, k, L::mask(true), acc, n);
+                    let wall = pj == Phase::Wall;
+                    self.eval_pairs::<L>(
+                        f,
+                        &row[pj.index()],
+                        i,
+                        buf,
+                        k,
+                        L::mask(true),
+                        wall,
+                        acc,
+                        n,
+                    );
                     k += n;
                     continue;
                 }
@@ -664,14 +687,16 @@ impl Scheme {
                 // SAFETY: buffered indices come from the cell grid over f's n particles.
                 let (phase_j, mat_j) = unsafe { (at(&props.phase, j), at(&props.material, j)) };
                 let same = mat_j == mat_i;
-                self.eval_pairs::<f64>(f, &row[phase_j.index()], i, buf, k, same, acc, 1);
+                let wall = phase_j == Phase::Wall;
+                self.eval_pairs::<f64>(f, &row[phase_j.index()], i, buf, k, same, wall, acc, 1);
             }
             k += n;
         }
     }
 
     /// The terms `set` acting on i from the buffered neighbours `k..k + L::LANES`, of which
-    /// the first `n` are added to `acc`.
+    /// the first `n` are added to `acc` (and, when the neighbours are walls, their
+    /// acceleration to `acc.wall` as well).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn eval_pairs<L: Lanes>(
@@ -682,6 +707,7 @@ impl Scheme {
         buf: &Within,
         k: usize,
         same_material: L::Mask,
+        from_wall: bool,
         acc: &mut Acc,
         n: usize,
     ) {
@@ -693,6 +719,12 @@ impl Scheme {
         let mut c = Contrib::empty();
         set.eval(&pair, &mut c);
         c.add_to(acc, n);
+        if from_wall {
+            for k in 0..n {
+                acc.wall[0] += c.ax.lane(k);
+                acc.wall[1] += c.ay.lane(k);
+            }
+        }
     }
 }
 

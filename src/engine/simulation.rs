@@ -379,6 +379,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         skipped += rates.pairs_skipped;
         // Corrector.
         correct(&mut parts.state, &rates, dt, &props.phase, &half);
+        monitor.add_wall_impulse(props, &rates, dt);
         t += dt;
         steps += 1;
         Guards::finite(&parts, t)?;

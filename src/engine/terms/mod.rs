@@ -368,6 +368,9 @@ pub struct Acc {
     pub heat: f64,
     /// Velocity gradient ∂v_α/∂x_β: [xx, xy, yx, yy] (xy = ∂vx/∂y).
     pub l: [f64; 4],
+    /// The part of (ax, ay) that wall neighbours gave (already in ax, ay; summed beside them
+    /// for the impulse the fixed walls exchange with the bodies).
+    pub wall: [f64; 2],
 }
 
 /// What the terms give particle i from one pair (per lane): the terms add into it, and the
