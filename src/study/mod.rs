@@ -29,5 +29,22 @@ pub fn load(path: &Path) -> Result<Plan, FileError> {
         base: crate::engine::Job,
     }
     parse_json::<Base>(&file, &text)?;
-    plan(&file, &spec)
+    plan(&file, &spec).map_err(|e| with_position(e, &text))
+}
+
+/// A planning error names the study field it comes from (`field \`axes.parameters.x[1]\`: ...`);
+/// add where that field's value stands in the file.
+fn with_position(mut e: FileError, text: &str) -> FileError {
+    let field = e
+        .what
+        .strip_prefix("field `")
+        .and_then(|r| r.split_once("`: "))
+        .map(|(f, _)| f.to_string());
+    if let Some(f) = field {
+        let at = crate::input::position_of(text, &f);
+        if !at.is_empty() {
+            e.what = format!("{}{at}", e.what);
+        }
+    }
+    e
 }
