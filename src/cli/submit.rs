@@ -6,7 +6,7 @@ use super::{out, EXIT_OK};
 use super::{CliError, CliResult};
 use crate::store::Status;
 use crate::study::slurm::{self, Manifest, Round, ScriptSettings, Submission};
-use crate::study::{self, PlannedJob};
+use crate::study::{self, Plan, PlannedJob};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -73,28 +73,61 @@ fn resolved(p: &Path) -> PathBuf {
     out
 }
 
-fn bad(msg: String) -> CliResult {
-    Err(CliError::BadInput(msg))
-}
-
-fn failed(msg: String) -> CliResult {
-    Err(CliError::Failed(msg))
-}
-
 pub fn run(a: Args) -> CliResult {
+    let Prepared {
+        plan,
+        mut settings,
+        dir,
+        lock: _lock,
+    } = prepare(&a)?;
+    let name = plan.study.name.clone();
+    let mut manifest = Manifest::load(&dir, &name).map_err(CliError::BadInput)?;
+    let remaining = unfinished(&a, &plan, &manifest, &dir)?;
+    if remaining.is_empty() {
+        eprintln!("nothing to submit");
+        return Ok(EXIT_OK);
+    }
+    let round = write_round(&a, &mut settings, &mut manifest, &dir, &remaining)?;
+    submit_arrays(&a, &mut manifest, &dir, &round, remaining.len())?;
+    eprintln!(
+        "then: jetcut status {} --results {}; jetcut merge {} --db {}",
+        a.study.display(),
+        dir.display(),
+        dir.display(),
+        a.db.display()
+    );
+    Ok(EXIT_OK)
+}
+
+/// A checked submission: the plan, the script's values, the canonical results folder, and
+/// the lock that keeps other submits out of it while this one runs.
+struct Prepared {
+    plan: Plan,
+    settings: ScriptSettings,
+    dir: PathBuf,
+    lock: std::fs::File,
+}
+
+/// Check every value the script will hold and the study's cost before anything is written;
+/// create and lock the results folder.
+fn prepare(a: &Args) -> Result<Prepared, CliError> {
     for (flag, v) in [
         ("--tasks", a.tasks),
         ("--throttle", a.throttle),
         ("--cpus-per-task", Some(a.cpus_per_task)),
     ] {
         if v == Some(0) {
-            return bad(format!("{flag}: must be at least 1"));
+            return Err(CliError::BadInput(format!("{flag}: must be at least 1")));
         }
     }
     // Every value the script will hold is checked before anything is written.
     let jetcut = match std::env::current_exe().and_then(std::fs::canonicalize) {
         Ok(p) => p,
-        Err(e) => return failed(format!("cannot locate the jetcut binary: {e}")),
+        Err(e) => {
+            return Err(CliError::Failed(format!(
+                "cannot locate the jetcut binary: {e}"
+            )))
+        }
     };
     let mut settings = ScriptSettings {
         study: String::new(),
@@ -108,10 +141,10 @@ pub fn run(a: Args) -> CliResult {
     };
     let plan = match study::load(&a.study) {
         Ok(p) => p,
-        Err(e) => return bad(e.to_string()),
+        Err(e) => return Err(CliError::BadInput(e.to_string())),
     };
     if let Err(e) = plan.within_cap(a.max_core_hours) {
-        return bad(e);
+        return Err(CliError::BadInput(e));
     }
     let name = plan.study.name.clone();
     let dir = a
@@ -121,42 +154,54 @@ pub fn run(a: Args) -> CliResult {
     settings.study = name.clone();
     settings.results = resolved(&dir);
     if let Err(e) = slurm::check_settings(&settings) {
-        return bad(e);
+        return Err(CliError::BadInput(e));
     }
     for sub in ["rounds", "tasks", "shards", "logs"] {
         if let Err(e) = std::fs::create_dir_all(dir.join(sub)) {
-            return bad(format!(
+            return Err(CliError::BadInput(format!(
                 "{}: cannot create the results folder: {e}",
                 dir.display()
-            ));
+            )));
         }
     }
     let dir = match std::fs::canonicalize(&dir) {
         Ok(d) => d,
-        Err(e) => return bad(format!("{}: {e}", dir.display())),
+        Err(e) => return Err(CliError::BadInput(format!("{}: {e}", dir.display()))),
     };
     // The canonical folder (links resolved) is what the script holds.
     settings.results = dir.clone();
     if let Err(e) = slurm::check_settings(&settings) {
-        return bad(e);
+        return Err(CliError::BadInput(e));
     }
     // One submit at a time per results folder (they would number the same tasks).
     let lock_path = dir.join(".submit.lock");
     let lock = match std::fs::File::create(&lock_path) {
         Ok(f) => f,
-        Err(e) => return failed(format!("{}: {e}", lock_path.display())),
+        Err(e) => return Err(CliError::Failed(format!("{}: {e}", lock_path.display()))),
     };
     if lock.try_lock().is_err() {
-        return failed(format!(
+        return Err(CliError::Failed(format!(
             "{}: another `jetcut submit` is writing this results folder",
             dir.display()
-        ));
+        )));
     }
-    let mut manifest = match Manifest::load(&dir, &name) {
-        Ok(m) => m,
-        Err(e) => return bad(e),
-    };
+    Ok(Prepared {
+        plan,
+        settings,
+        dir,
+        lock,
+    })
+}
 
+/// The study's jobs not finished in the store or any shard, and not held by a task still in
+/// the queue (in this order: a task that ends in between is seen finished, not neither).
+fn unfinished<'p>(
+    a: &Args,
+    plan: &'p Plan,
+    manifest: &Manifest,
+    dir: &Path,
+) -> Result<Vec<&'p PlannedJob>, CliError> {
+    let name = &plan.study.name;
     // What a live task still holds, then what is finished (main store and every shard): in
     // this order a task that ends in between is seen finished, not neither.
     let ids: Vec<String> = manifest
@@ -170,16 +215,16 @@ pub fn run(a: Args) -> CliResult {
             eprintln!("warning: {e}; treating no task as queued");
             BTreeMap::new()
         }
-        Err(e) => return failed(e),
+        Err(e) => return Err(CliError::Failed(e)),
     };
     let mut states = match slurm::statuses(&a.db) {
         Ok(s) => s,
-        Err(e) => return failed(format!("store {e}")),
+        Err(e) => return Err(CliError::Failed(format!("store {e}"))),
     };
-    for (_, shard) in slurm::shards(&dir) {
+    for (_, shard) in slurm::shards(dir) {
         match slurm::statuses(&shard) {
             Ok(s) => slurm::combine(&mut states, s),
-            Err(e) => return failed(format!("shard {e}")),
+            Err(e) => return Err(CliError::Failed(format!("shard {e}"))),
         }
     }
     let live: BTreeSet<usize> = queued
@@ -213,11 +258,26 @@ pub fn run(a: Args) -> CliResult {
         plan.jobs.len(),
         remaining.len()
     );
-    if remaining.is_empty() {
-        eprintln!("nothing to submit");
-        return Ok(EXIT_OK);
-    }
 
+    Ok(remaining)
+}
+
+/// A round written to the results folder: its number, first task, tasks and script.
+struct WrittenRound {
+    round: usize,
+    first: usize,
+    tasks: Vec<Vec<String>>,
+    script_path: PathBuf,
+}
+
+/// Pack the jobs into tasks and write the round: study copy, script, key lists, manifest.
+fn write_round(
+    a: &Args,
+    settings: &mut ScriptSettings,
+    manifest: &mut Manifest,
+    dir: &Path,
+    remaining: &[&PlannedJob],
+) -> Result<WrittenRound, CliError> {
     let jobs: Vec<(String, f64)> = remaining
         .iter()
         .map(|j| (j.key.clone(), j.estimate.seconds_one_core))
@@ -229,11 +289,11 @@ pub fn run(a: Args) -> CliResult {
     let tasks = slurm::pack(&jobs, ntasks);
     let round = manifest.rounds.len();
     let first = manifest.task_count();
-    let rdir = slurm::round_dir(&dir, round);
+    let rdir = slurm::round_dir(dir, round);
     settings.round = round;
-    let script = match slurm::script(&settings) {
+    let script = match slurm::script(settings) {
         Ok(s) => s,
-        Err(e) => return bad(e),
+        Err(e) => return Err(CliError::BadInput(e)),
     };
     let script_path = rdir.join("jetcut.sbatch");
     let write = |p: &Path, text: &[u8]| {
@@ -250,34 +310,51 @@ pub fn run(a: Args) -> CliResult {
         .and_then(|_| {
             tasks.iter().enumerate().try_for_each(|(k, keys)| {
                 write(
-                    &slurm::keys_path(&dir, first + k),
+                    &slurm::keys_path(dir, first + k),
                     (keys.join("\n") + "\n").as_bytes(),
                 )
             })
         });
     if let Err(e) = written {
-        return failed(e);
+        return Err(CliError::Failed(e));
     }
     manifest.rounds.push(Round {
         first_task: first,
         tasks: tasks.clone(),
         submissions: Vec::new(),
     });
-    if let Err(e) = manifest.save(&dir) {
-        return failed(e);
+    if let Err(e) = manifest.save(dir) {
+        return Err(CliError::Failed(e));
     }
+    Ok(WrittenRound {
+        round,
+        first,
+        tasks,
+        script_path,
+    })
+}
+
+/// Submit the round as held arrays, record each in the manifest, then release it.
+fn submit_arrays(
+    a: &Args,
+    manifest: &mut Manifest,
+    dir: &Path,
+    w: &WrittenRound,
+    jobs: usize,
+) -> Result<(), CliError> {
+    let (round, first, tasks, script_path) = (w.round, w.first, &w.tasks, &w.script_path);
     let max = if a.dry_run {
         slurm::max_array_size().unwrap_or(1001)
     } else {
         match slurm::max_array_size() {
             Ok(m) => m,
-            Err(e) => return failed(e),
+            Err(e) => return Err(CliError::Failed(e)),
         }
     };
     let arrays = slurm::split_arrays(first, tasks.len(), max);
     eprintln!(
         "round {round}: {} jobs in {} tasks ({first}–{}), {} array(s); script {}",
-        remaining.len(),
+        jobs,
         tasks.len(),
         first + tasks.len() - 1,
         arrays.len(),
@@ -296,7 +373,7 @@ pub fn run(a: Args) -> CliResult {
         }
         // Held until recorded in the manifest; each array after the previous one, so the
         // throttle holds for the round.
-        match slurm::sbatch(&script_path, offset, count, a.throttle, previous.as_deref()) {
+        match slurm::sbatch(script_path, offset, count, a.throttle, previous.as_deref()) {
             Ok(id)
                 if manifest
                     .rounds
@@ -304,11 +381,11 @@ pub fn run(a: Args) -> CliResult {
                     .flat_map(|r| &r.submissions)
                     .any(|s| s.array_job_id == id) =>
             {
-                return failed(format!(
+                return Err(CliError::Failed(format!(
                     "sbatch returned array job id {id}, which this results folder already records \
                      (was SLURM's job numbering reset?); the new array is held: `scancel {id}`, \
                      then submit with another --results folder"
-                ));
+                )));
             }
             Ok(id) => {
                 eprintln!(
@@ -329,24 +406,19 @@ pub fn run(a: Args) -> CliResult {
                         offset,
                         count,
                     });
-                if let Err(e) = manifest.save(&dir) {
-                    return failed(e);
+                if let Err(e) = manifest.save(dir) {
+                    return Err(CliError::Failed(e));
                 }
                 if let Err(e) = slurm::release(&id) {
-                    return failed(format!("array job {id} is recorded but held: {e}"));
+                    return Err(CliError::Failed(format!(
+                        "array job {id} is recorded but held: {e}"
+                    )));
                 }
                 let _ = out::println(&id);
                 previous = Some(id);
             }
-            Err(e) => return failed(e),
+            Err(e) => return Err(CliError::Failed(e)),
         }
     }
-    eprintln!(
-        "then: jetcut status {} --results {}; jetcut merge {} --db {}",
-        a.study.display(),
-        dir.display(),
-        dir.display(),
-        a.db.display()
-    );
-    Ok(EXIT_OK)
+    Ok(())
 }
