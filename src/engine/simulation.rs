@@ -6,7 +6,7 @@
 
 use super::diagnostics::Monitor;
 use super::guards::Guards;
-use super::job::{Job, JobResult};
+use super::job::{Job, JobResult, RunFigures};
 use super::kernel::Kernel;
 use super::neighbours::CellGrid;
 use super::particles::{Phase, Props, State};
@@ -247,22 +247,8 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         scene.periodic,
     )
     .map_err(|e| grid_err(e, 0.0))?;
-    let mut watch = ContactWatch {
-        nbody: nb,
-        candidate: vec![false; nb * nb],
-    };
-    let touching0 = watch.touching(props, &parts.state, &grid);
-    for a in 0..nb {
-        for b in a + 1..nb {
-            watch.candidate[a * nb + b] = !touching0[a * nb + b];
-        }
-    }
+    let (watch, mut t_contact) = time_origin(scene.time_origin, nb, props, &parts.state, &grid);
     let mut t = 0.0f64;
-    let mut t_contact: Option<f64> = match scene.time_origin {
-        TimeOrigin::Start => Some(0.0),
-        TimeOrigin::Contact if watch.candidate.iter().any(|&c| c) => None,
-        TimeOrigin::Contact => Some(0.0),
-    };
     // The default is computed in µs exactly as `Job::canonical` writes it out.
     let interval = match job.output.history_interval_us {
         Some(v) => v * 1e-6,
@@ -276,12 +262,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         interval,
         job.output.snapshot_interval_us.map(|v| v * 1e-6),
     );
-    let mut steps = 0u64;
-    let mut steps_before_contact = 0u64;
-    let mut pairs = 0u64;
-    let mut skipped = 0u64;
-    let (mut min_dt, mut max_dt) = (f64::INFINITY, 0.0f64);
-    let mut dt_first: Option<f64> = None;
+    let mut tally = Tally::default();
     let max_flight = num.max_flight_us * 1e-6;
     let vmax = (0..n)
         .map(|i| parts.state.vx[i].hypot(parts.state.vy[i]))
@@ -295,7 +276,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         num.max_energy_growth,
     );
     loop {
-        if steps > 0 {
+        if tally.steps > 0 {
             grid.build(
                 &parts.state.x,
                 &parts.state.y,
@@ -315,8 +296,8 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
             }
         }
         scheme.rates(&parts, &parts.state, &grid, &mut derived, &mut rates);
-        pairs += rates.pairs;
-        skipped += rates.pairs_skipped;
+        tally.pairs += rates.pairs;
+        tally.skipped += rates.pairs_skipped;
         monitor.energy(&parts, &derived, t);
         match t_contact {
             Some(tc) if t >= tc => {
@@ -326,7 +307,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
                     // checks must not end as a result. If the periodic check has just seen
                     // these positions (damage since then only removes clumping candidates),
                     // only the energy is new.
-                    if steps > 0 && steps.is_multiple_of(num.guard_every_steps) {
+                    if tally.steps > 0 && tally.steps.is_multiple_of(num.guard_every_steps) {
                         guards.check_energy(monitor.energy_growth(), t)?;
                     } else {
                         guards.check(&parts, &grid, monitor.energy_growth(), t)?;
@@ -334,13 +315,13 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
                     break;
                 }
             }
-            _ => steps_before_contact = steps + 1,
+            _ => tally.steps_before_contact = tally.steps + 1,
         }
-        if steps.is_multiple_of(20) {
+        if tally.steps.is_multiple_of(20) {
             progress(&Progress {
                 time_us: t_contact.filter(|&tc| t >= tc).map(|tc| (t - tc) * 1e6),
                 end_time_us: job.end_time_us,
-                step: steps,
+                step: tally.steps,
             });
         }
         let dt = time_step(
@@ -351,39 +332,21 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
             &derived,
             &rates,
         );
-        if !dt.is_finite() || dt <= 0.0 {
-            return Err(EngineError::Unstable {
-                guard: "time_step".into(),
-                time_us: t * 1e6,
-                particle: None,
-                message: format!("time step {dt:e} s is not positive and finite"),
-            });
-        }
-        let dt0 = *dt_first.get_or_insert(dt);
-        if dt < 1e-4 * dt0 {
-            return Err(EngineError::Unstable {
-                guard: "time_step_collapse".into(),
-                time_us: t * 1e6,
-                particle: None,
-                message: format!("time step fell to {dt:e} s from {dt0:e} s"),
-            });
-        }
-        min_dt = min_dt.min(dt);
-        max_dt = max_dt.max(dt);
+        tally.check_time_step(dt, t)?;
         // Predictor.
         predict(&mut half, &parts.state, &rates, 0.5 * dt, &props.phase);
         grid.build(&half.x, &half.y, &props.h, Kernel::SUPPORT, scene.periodic)
             .map_err(|e| grid_err(e, t))?;
         scheme.rates(&parts, &half, &grid, &mut derived, &mut rates);
-        pairs += rates.pairs;
-        skipped += rates.pairs_skipped;
+        tally.pairs += rates.pairs;
+        tally.skipped += rates.pairs_skipped;
         // Corrector.
         correct(&mut parts.state, &rates, dt, &props.phase, &half);
         monitor.add_wall_impulse(props, &rates, dt);
         t += dt;
-        steps += 1;
+        tally.steps += 1;
         Guards::finite(&parts, t)?;
-        if steps.is_multiple_of(num.guard_every_steps) {
+        if tally.steps.is_multiple_of(num.guard_every_steps) {
             guards.check(&parts, &grid, monitor.energy_growth(), t)?;
         }
         scheme.damage_step(
@@ -398,21 +361,120 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     let tc = t_contact.unwrap_or(0.0);
     let mut result = monitor.finish(&parts, &derived, job.output.final_state, t - tc);
     let run = &mut result.run;
-    run.particles = n as u64;
-    run.fluid_particles = props.phase.iter().filter(|p| **p == Phase::Fluid).count() as u64;
-    run.solid_particles = props.phase.iter().filter(|p| **p == Phase::Solid).count() as u64;
-    run.wall_particles = props.phase.iter().filter(|p| **p == Phase::Wall).count() as u64;
-    run.steps = steps;
-    run.steps_before_contact = steps_before_contact;
-    run.contact_time_us = tc * 1e6;
-    run.final_time_us = (t - tc) * 1e6;
-    run.min_dt_s = if min_dt.is_finite() { min_dt } else { 0.0 };
-    run.max_dt_s = max_dt;
-    run.pair_evaluations = pairs;
-    run.pair_evaluations_skipped = skipped;
-    run.wall_time_s = wall;
-    run.setup_time_s = setup;
-    run.pair_evaluations_per_s = if wall > 0.0 { pairs as f64 / wall } else { 0.0 };
+    tally.fill(run, &props.phase, (tc, t), (wall, setup));
     run.terms = scheme.term_names.clone();
     Ok(result)
+}
+
+/// Where t = 0 is: the watch of body pairs that do not touch at the start, and the time of
+/// first contact if it is already known (`start`, or no pair that could still meet).
+fn time_origin(
+    origin: TimeOrigin,
+    nb: usize,
+    props: &Props,
+    state: &State,
+    grid: &CellGrid,
+) -> (ContactWatch, Option<f64>) {
+    let mut watch = ContactWatch {
+        nbody: nb,
+        candidate: vec![false; nb * nb],
+    };
+    let touching0 = watch.touching(props, state, grid);
+    for a in 0..nb {
+        for b in a + 1..nb {
+            watch.candidate[a * nb + b] = !touching0[a * nb + b];
+        }
+    }
+    let t_contact = match origin {
+        TimeOrigin::Start => Some(0.0),
+        TimeOrigin::Contact if watch.candidate.iter().any(|&c| c) => None,
+        TimeOrigin::Contact => Some(0.0),
+    };
+    (watch, t_contact)
+}
+
+/// The run's counters: steps, pair evaluations and the time-step range.
+struct Tally {
+    steps: u64,
+    steps_before_contact: u64,
+    pairs: u64,
+    skipped: u64,
+    min_dt: f64,
+    max_dt: f64,
+    dt_first: Option<f64>,
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Tally {
+            steps: 0,
+            steps_before_contact: 0,
+            pairs: 0,
+            skipped: 0,
+            min_dt: f64::INFINITY,
+            max_dt: 0.0,
+            dt_first: None,
+        }
+    }
+}
+
+impl Tally {
+    /// Refuse a time step that is not positive and finite, or below 1e-4 of the first
+    /// (guards `time_step`, `time_step_collapse`); record the range.
+    fn check_time_step(&mut self, dt: f64, t: f64) -> Result<(), EngineError> {
+        if !dt.is_finite() || dt <= 0.0 {
+            return Err(EngineError::Unstable {
+                guard: "time_step".into(),
+                time_us: t * 1e6,
+                particle: None,
+                message: format!("time step {dt:e} s is not positive and finite"),
+            });
+        }
+        let dt0 = *self.dt_first.get_or_insert(dt);
+        if dt < 1e-4 * dt0 {
+            return Err(EngineError::Unstable {
+                guard: "time_step_collapse".into(),
+                time_us: t * 1e6,
+                particle: None,
+                message: format!("time step fell to {dt:e} s from {dt0:e} s"),
+            });
+        }
+        self.min_dt = self.min_dt.min(dt);
+        self.max_dt = self.max_dt.max(dt);
+        Ok(())
+    }
+
+    /// The run figures: counts, times (contact `tc`, end `t`) and rates.
+    fn fill(
+        &self,
+        run: &mut RunFigures,
+        phase: &[Phase],
+        (tc, t): (f64, f64),
+        (wall, setup): (f64, f64),
+    ) {
+        let count = |ph: Phase| phase.iter().filter(|p| **p == ph).count() as u64;
+        run.particles = phase.len() as u64;
+        run.fluid_particles = count(Phase::Fluid);
+        run.solid_particles = count(Phase::Solid);
+        run.wall_particles = count(Phase::Wall);
+        run.steps = self.steps;
+        run.steps_before_contact = self.steps_before_contact;
+        run.contact_time_us = tc * 1e6;
+        run.final_time_us = (t - tc) * 1e6;
+        run.min_dt_s = if self.min_dt.is_finite() {
+            self.min_dt
+        } else {
+            0.0
+        };
+        run.max_dt_s = self.max_dt;
+        run.pair_evaluations = self.pairs;
+        run.pair_evaluations_skipped = self.skipped;
+        run.wall_time_s = wall;
+        run.setup_time_s = setup;
+        run.pair_evaluations_per_s = if wall > 0.0 {
+            self.pairs as f64 / wall
+        } else {
+            0.0
+        };
+    }
 }
