@@ -176,9 +176,19 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                 damaged.push(format!("config_json cannot be read ({e})"));
                 Value::Null
             });
-            let scene_spec = config
-                .get("scene")
-                .and_then(|s| serde_json::from_value(s.clone()).ok());
+            // A scene this build cannot read (a damaged row, or one stored by a build whose
+            // scene fields differ) is named, since the paper and exact-1D comparisons then
+            // leave its run out.
+            let scene_spec = config.get("scene").and_then(|s| {
+                serde_json::from_value(s.clone())
+                    .map_err(|e| {
+                        damaged.push(format!(
+                            "config_json's scene cannot be read by this build ({e}; the paper \
+                             and exact-1D comparisons leave the run out)"
+                        ))
+                    })
+                    .ok()
+            });
             let run = Run {
                 key,
                 scene_spec,

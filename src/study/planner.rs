@@ -220,7 +220,7 @@ fn axis_path(
         None => Err(fail(
             file,
             format!(
-                "field `{origin}`: the `{}` scene has no single {what}; set it through `axes.parameters` (e.g. `scene.bodies.bodies.0.velocity_m_s`)",
+                "field `{origin}`: the `{}` scene has no single {what}; set the body's field through `axes.parameters` (e.g. `scene.bodies.bodies.0.velocity_m_s`)",
                 scene.name()
             ),
         )),
