@@ -589,36 +589,27 @@ fn refusals_of_the_second_probe() {
         &good,
         "UPDATE runs SET cut_depth_mm = 'deep' WHERE velocity_m_s = 300;",
     );
-    let o = jetcut(&[
-        "report",
-        "cells",
-        "--db",
-        s(&good),
-        "--out",
-        s(&d.path().join("r")),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("cut_depth_mm is not a number"));
+    let report = |out: &str| {
+        let o = jetcut(&[
+            "report",
+            "cells",
+            "--db",
+            s(&good),
+            "--out",
+            s(&d.path().join(out)),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    assert!(report("r").contains("cut_depth_mm is not a number"));
     // A scene this build cannot read is named too (its run leaves the comparisons).
     exec(
         &good,
         "UPDATE runs SET config_json = json_set(config_json, '$.scene', json('{\"nope\": {}}'))
          WHERE velocity_m_s != 300;",
     );
-    let o = jetcut(&[
-        "report",
-        "cells",
-        "--db",
-        s(&good),
-        "--out",
-        s(&d.path().join("r2")),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("scene cannot be read by this build"),
-        "{}",
-        text(&o)
-    );
+    let err = report("r2");
+    assert!(err.contains("scene cannot be read by this build"), "{err}");
     // Query: ranges with three dots or upside down; != keeps empty cells.
     let q = |extra: &[&str]| {
         let mut args = vec!["query", "--db", s(&good), "--format", "json"];

@@ -7,7 +7,7 @@
 
 use super::spec::{Point, Resolution, StudySpec};
 use crate::engine::estimate::{estimate, Estimate};
-use crate::engine::scene::SceneSpec;
+use crate::engine::scene::{serde_name, SceneSpec};
 use crate::engine::{EngineError, Job, PHYSICS_VERSION};
 use crate::input::FileError;
 pub use crate::store::Columns;
@@ -66,14 +66,6 @@ fn fail(file: &str, what: String) -> FileError {
     FileError {
         file: file.to_string(),
         what,
-    }
-}
-
-fn serde_name<T: serde::Serialize>(v: &T) -> String {
-    match serde_json::to_value(v) {
-        Ok(Value::String(s)) => s,
-        Ok(other) => other.to_string(),
-        Err(_) => String::new(),
     }
 }
 
