@@ -169,9 +169,10 @@ fn paper(velocity: f64, standoff_mm: f64, end_us: f64) -> jetcut::engine::Job {
     )
 }
 
-/// Momentum with fixed walls: the bodies' own balance closes to round-off once the impulse
-/// the walls gave them is taken apart, and that impulse is what `momentum_drift_rel` shows
-/// (the paper case: the jet pushes the block into its walls).
+/// Momentum with walls: the bodies' own balance closes to round-off once the impulse the walls
+/// gave them (the absorbing floor's and sides' dashpots, by default) is taken apart, and that
+/// impulse is what `momentum_drift_rel` shows (the paper case: the jet pushes the block into
+/// its walls).
 #[test]
 fn momentum_balance_closes_with_the_wall_impulse_apart() {
     let r = common::run(&paper(885.0, 0.2, 1.0));

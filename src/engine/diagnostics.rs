@@ -78,6 +78,8 @@ pub struct Monitor<'a> {
     probes: Vec<ProbeHistory>,
     e0: Option<f64>,
     max_growth: f64,
+    /// Energy the absorbing boundaries have taken out [J/m].
+    absorbed: f64,
     last_energy: [f64; 4],
     p0: Option<[f64; 2]>,
     mv0: f64,
@@ -197,6 +199,7 @@ impl<'a> Monitor<'a> {
             probes,
             e0: None,
             max_growth: f64::NEG_INFINITY,
+            absorbed: 0.0,
             last_energy: [0.0; 4],
             p0: None,
             mv0: 0.0,
@@ -228,6 +231,8 @@ impl<'a> Monitor<'a> {
         });
         self.wall_impulse[0] += dt * jx;
         self.wall_impulse[1] += dt * jy;
+        // The corrector's rates are those of the half step: the midpoint rule.
+        self.absorbed -= dt * r.boundary_power;
     }
 
     pub fn energy(&mut self, parts: &Particles, d: &Derived, t: f64) {
@@ -283,10 +288,12 @@ impl<'a> Monitor<'a> {
                 self.mass = m;
             }
             Some(e0) => {
+                // What left through absorbing boundaries is not lost to the balance.
+                let kept = total + self.absorbed;
                 let g = if e0.abs() > 0.0 {
-                    (total - e0) / e0.abs()
+                    (kept - e0) / e0.abs()
                 } else {
-                    total - e0
+                    kept - e0
                 };
                 self.max_growth = self.max_growth.max(g);
                 let p0 = self.p0.unwrap_or([0.0, 0.0]);
@@ -489,6 +496,7 @@ impl<'a> Monitor<'a> {
             final_internal_j_m: int,
             final_elastic_j_m: ela,
             max_growth_rel: self.max_growth.max(0.0),
+            absorbed_j_m: self.scheme.has_absorbing().then_some(self.absorbed),
         };
         let mass1: f64 = parts.props.mass.iter().sum();
         let run = RunFigures {

@@ -314,8 +314,12 @@ pub struct EnergyBudget {
     pub final_kinetic_j_m: f64,
     pub final_internal_j_m: f64,
     pub final_elastic_j_m: f64,
-    /// max_t (E(t) − E(0)) / E(0): positive means energy grew.
+    /// max_t (E(t) + E_abs(t) − E(0)) / E(0): positive means energy grew.
     pub max_growth_rel: f64,
+    /// E_abs: the energy that left through absorbing walls (the work of their dashpots), if
+    /// the scene has any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub absorbed_j_m: Option<f64>,
 }
 
 /// Run figures.

@@ -235,6 +235,14 @@ impl Material {
         }
     }
 
+    /// Small-amplitude wave speeds `[c_p, c_s]` [m/s] at rest (a fluid: `[c0, 0]`).
+    pub fn wave_speeds(&self) -> [f64; 2] {
+        match self {
+            Material::Fluid(f) => [f.c0, 0.0],
+            Material::Solid(s) => [s.c_p, (s.shear / s.rho0).sqrt()],
+        }
+    }
+
     /// Pressure and sound speed of the material's equation of state (solids: volumetric part,
     /// sound speed c_p).
     #[inline]

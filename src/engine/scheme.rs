@@ -16,6 +16,7 @@ use super::terms::antoci2007_interface_stress::{self, InterfaceStress};
 use super::terms::continuity::Continuity;
 use super::terms::gray2001_artificial_stress::ArtificialStress;
 use super::terms::hooke_jaumann;
+use super::terms::lysmer1969_absorbing::{self, Dashpot};
 use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
@@ -39,6 +40,8 @@ pub struct Rates {
     /// The part of (ax, ay) from wall neighbours [m/s²] (0 for walls), for the wall impulse.
     pub wall_ax: Vec<f64>,
     pub wall_ay: Vec<f64>,
+    /// Power of the absorbing boundaries' dashpots `Σ m a·v` at this state [W/m] (≤ 0).
+    pub boundary_power: f64,
     /// Pairs evaluated in this call.
     pub pairs: u64,
     /// Pairs within the support not evaluated because both particles were at rest state with
@@ -67,6 +70,8 @@ pub struct Scheme {
     /// Per phase of i: whether some phase present in the scene has no terms towards it (its
     /// neighbours are then dropped from the pair buffer before the terms run).
     row_has_empty: [bool; Phase::COUNT],
+    /// The absorbing walls' dashpot faces ([`Scheme::with_absorbing`]).
+    absorbing: Vec<Dashpot>,
 }
 
 impl Scheme {
@@ -184,7 +189,26 @@ impl Scheme {
             gravity,
             term_names,
             skip_quiescent: num.skip_quiescent,
+            absorbing: Vec::new(),
         }
+    }
+
+    /// Whether the scene has absorbing walls.
+    pub fn has_absorbing(&self) -> bool {
+        !self.absorbing.is_empty()
+    }
+
+    /// Add the absorbing walls' dashpot faces (applied after the pair loop, as an external
+    /// traction on the body particles that carry them).
+    pub fn with_absorbing(mut self, faces: Vec<Dashpot>) -> Scheme {
+        if !faces.is_empty() {
+            self.term_names.push(format!(
+                "boundary: lysmer_kuhlemeyer_dashpots ({} faces)",
+                faces.len()
+            ));
+        }
+        self.absorbing = faces;
+        self
     }
 
     /// Per-particle values from the state: pressure, sound speed, stress, artificial stress,
@@ -453,6 +477,13 @@ impl Scheme {
                 },
             )
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        out.boundary_power = lysmer1969_absorbing::apply(
+            &self.absorbing,
+            s,
+            &props.mass,
+            [&mut out.ax, &mut out.ay],
+            [&mut out.wall_ax, &mut out.wall_ay],
+        );
         out.pairs = pairs;
         out.pairs_skipped = skipped;
     }

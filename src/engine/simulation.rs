@@ -221,7 +221,8 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     for p in &props.phase {
         present[p.index()] = true;
     }
-    let scheme = Scheme::assemble(&scene.materials, present, num, scene.gravity);
+    let scheme = Scheme::assemble(&scene.materials, present, num, scene.gravity)
+        .with_absorbing(scene.absorbing.clone());
     let with_contact = num.contact == ContactMode::Surface && contact::needed(props);
     // Contact states at the positions of the rates being evaluated, and the touch latch.
     let (mut cstate, mut touch, mut latched) = (Vec::new(), Vec::new(), Vec::new());

@@ -3,12 +3,13 @@
 
 use super::{
     err, finite, positive, serde_name, validate_material, BodyInfo, BodySpec, BuiltScene, Impact,
-    ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin, WallSpec,
-    MM,
+    ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin, WallKind,
+    WallSpec, MM,
 };
 use crate::engine::material::{Material, MaterialSpec};
 use crate::engine::neighbours::Periodic;
 use crate::engine::particles::{Particles, Phase};
+use crate::engine::terms::lysmer1969_absorbing::Dashpot;
 use crate::engine::InputError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -106,7 +107,7 @@ impl BodiesScene {
             .bodies
             .iter()
             .map(|b| b.shape.area_mm2() / (b.spacing_mm * b.spacing_mm));
-        let walls = self.walls.iter().map(|w| {
+        let walls = self.walls.iter().filter(|w| w.kind.is_rigid()).map(|w| {
             Shape::Rectangle {
                 x_mm: w.x_mm,
                 y_mm: w.y_mm,
@@ -272,15 +273,21 @@ impl BodiesScene {
                 &mut bodies,
             )?;
         }
+        let mut absorbing_walls = Vec::new();
         for (k, w) in self.walls.iter().enumerate() {
             let f = format!("{prefix}.walls[{k}]");
-            positive(&format!("{f}.spacing_mm"), w.spacing_mm)?;
             let shape = Shape::Rectangle {
                 x_mm: w.x_mm,
                 y_mm: w.y_mm,
             };
             check_shape(&f, &shape)?;
             let m = mat_index(format!("{f}.material"), &w.material)?;
+            if w.kind == WallKind::Absorbing {
+                // Its faces need every body's particles: built after the rigid walls.
+                absorbing_walls.push((k, m));
+                continue;
+            }
+            positive(&format!("{f}.spacing_mm"), w.spacing_mm)?;
             add(
                 &w.name,
                 f,
@@ -291,6 +298,19 @@ impl BodiesScene {
                 [0.0, 0.0],
                 &mut bodies,
             )?;
+        }
+        let mut absorbing = Vec::new();
+        for (k, m) in absorbing_walls {
+            let (f, w) = (format!("{prefix}.walls[{k}]"), &self.walls[k]);
+            if bodies.iter().any(|b| b.name == w.name)
+                || self.walls[..k].iter().any(|o| o.name == w.name)
+            {
+                return Err(err(
+                    format!("{f}.name"),
+                    format!("duplicate body name `{}`", w.name),
+                ));
+            }
+            absorbing_faces(&f, w, &materials[m], &particles, &bodies, &mut absorbing)?;
         }
         let periodic = self.periodic(prefix, &particles)?;
         let gravity = self.gravity(prefix)?;
@@ -306,6 +326,7 @@ impl BodiesScene {
             time_origin: self.time_origin,
             impact,
             probes,
+            absorbing,
         })
     }
 
@@ -435,6 +456,83 @@ impl BodiesScene {
         }
         Ok(probes)
     }
+}
+
+/// The dashpot faces of absorbing wall `w` (field path `f`) towards a half-space of `material`:
+/// one per edge of a body particle's lattice cell (side Δx about its start position) that faces
+/// the wall's rectangle across a gap of less than Δx/2 (a body's lattice is centred in its
+/// rectangle, so its outer cells may end short of the rectangle's edge). A wall that overlaps
+/// a cell, or faces none, is refused.
+fn absorbing_faces(
+    f: &str,
+    w: &WallSpec,
+    material: &Material,
+    particles: &Particles,
+    bodies: &[BodyInfo],
+    out: &mut Vec<Dashpot>,
+) -> Result<(), InputError> {
+    let (rx, ry) = (
+        [w.x_mm[0] * MM, w.x_mm[1] * MM],
+        [w.y_mm[0] * MM, w.y_mm[1] * MM],
+    );
+    let [c_p, c_s] = material.wave_speeds();
+    let rho_b = material.rho0();
+    let (props, s) = (&particles.props, &particles.state);
+    let before = out.len();
+    for i in 0..particles.len() {
+        if props.phase[i] == Phase::Wall {
+            continue;
+        }
+        let dx = props.spacing[i];
+        let tol = 1e-6 * dx;
+        let (cx, cy) = (
+            [s.x[i] - 0.5 * dx, s.x[i] + 0.5 * dx],
+            [s.y[i] - 0.5 * dx, s.y[i] + 0.5 * dx],
+        );
+        let over_x = cx[1].min(rx[1]) - cx[0].max(rx[0]);
+        let over_y = cy[1].min(ry[1]) - cy[0].max(ry[0]);
+        if over_x > tol && over_y > tol {
+            return Err(err(
+                f,
+                format!(
+                    "an absorbing wall must lie outside the bodies, but it overlaps body `{}` \
+                     (particle at ({:.4}, {:.4}) mm)",
+                    bodies[props.body[i] as usize].name,
+                    s.x[i] / MM,
+                    s.y[i] / MM
+                ),
+            ));
+        }
+        let mut face =
+            |n: [f64; 2]| out.push(Dashpot::new(i, n, dx, props.mass[i], rho_b, c_p, c_s));
+        // The rectangle's edge within half a spacing of the cell's edge: a lattice centred in
+        // its body's rectangle ends up to half a spacing short of it.
+        let near = |gap: f64| (-tol..0.5 * dx + tol).contains(&gap);
+        if over_x > tol {
+            if near(cy[0] - ry[1]) {
+                face([0.0, -1.0]);
+            }
+            if near(ry[0] - cy[1]) {
+                face([0.0, 1.0]);
+            }
+        }
+        if over_y > tol {
+            if near(cx[0] - rx[1]) {
+                face([-1.0, 0.0]);
+            }
+            if near(rx[0] - cx[1]) {
+                face([1.0, 0.0]);
+            }
+        }
+    }
+    if out.len() == before {
+        return Err(err(
+            f,
+            "no body particle's lattice cell faces this absorbing wall within half a spacing: \
+             it acts on the body faces it touches",
+        ));
+    }
+    Ok(())
 }
 
 fn check_shape(f: &str, s: &Shape) -> Result<(), InputError> {

@@ -1,11 +1,13 @@
 //! The paper's case (Asadi Aghbolaghi & Shafiei 2020, its Fig. 4 and Tables 2–3): a water
-//! column hitting the middle of a granite block that rests on fixed walls under and beside
-//! it. Defaults are the paper's values.
+//! column hitting the middle of a granite block. Defaults are the paper's values, except the
+//! walls: the paper meant its block to be large enough that reflected waves do not matter, so
+//! by default the block's floor and sides absorb (a half-space); `rigid` walls, which reflect
+//! every wave back into the 22 × 5 mm block, remain selectable.
 
 use super::{
     err, finite, fits, flight_s, positive, validate_fluid, validate_solid, AxisFields, BodiesScene,
     BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape, Template,
-    TimeOrigin, WallSpec,
+    TimeOrigin, WallKind, WallSpec,
 };
 use crate::engine::material::{FluidSpec, MaterialSpec, SolidSpec};
 use crate::engine::InputError;
@@ -38,7 +40,14 @@ pub struct JetOnBlock {
     /// Rock material. Default: granite.
     pub rock: SolidSpec,
     /// Wall layers under and beside the block. Default: enough to fill the kernel support.
+    /// (An absorbing wall has no particles; its layers only size its rectangle.)
     pub wall_layers: Option<usize>,
+    /// The wall under the block: `absorbing` (default: the block continues downwards as a
+    /// granite half-space, Lysmer–Kuhlemeyer dashpots on its floor) or `rigid` (fixed
+    /// particles, which reflect the stress waves back into the block).
+    pub floor: WallKind,
+    /// The walls beside the block: `absorbing` (default) or `rigid`, as `floor`.
+    pub sides: WallKind,
 }
 
 impl Default for JetOnBlock {
@@ -55,6 +64,8 @@ impl Default for JetOnBlock {
             water: FluidSpec::default(),
             rock: SolidSpec::default(),
             wall_layers: None,
+            floor: WallKind::Absorbing,
+            sides: WallKind::Absorbing,
         }
     }
 }
@@ -116,6 +127,7 @@ impl Template for JetOnBlock {
             x_mm: [-w / 2.0 - lw, w / 2.0 + lw],
             y_mm: [-d - lw, -d],
             spacing_mm: dx,
+            kind: self.floor,
         }];
         if layers > 0 {
             walls.push(WallSpec {
@@ -124,6 +136,7 @@ impl Template for JetOnBlock {
                 x_mm: [-w / 2.0 - lw, -w / 2.0],
                 y_mm: [-d, 0.0],
                 spacing_mm: dx,
+                kind: self.sides,
             });
             walls.push(WallSpec {
                 name: "right_wall".into(),
@@ -131,6 +144,7 @@ impl Template for JetOnBlock {
                 x_mm: [w / 2.0, w / 2.0 + lw],
                 y_mm: [-d, 0.0],
                 spacing_mm: dx,
+                kind: self.sides,
             });
         } else {
             walls.clear();

@@ -17,6 +17,7 @@ pub use plane_impact::PlaneImpact;
 use super::material::{FluidSpec, Material, MaterialSpec, SolidSpec};
 use super::neighbours::Periodic;
 use super::particles::{Particles, Phase};
+use super::terms::lysmer1969_absorbing::Dashpot;
 use super::InputError;
 use serde::{Deserialize, Serialize};
 
@@ -209,16 +210,43 @@ pub struct BodySpec {
     pub velocity_m_s: [f64; 2],
 }
 
-/// A block of fixed dynamic-boundary particles (Crespo et al. 2007).
+/// A wall: a rectangle where the scene's bodies end against something.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
     pub name: String,
-    /// Its equation of state is the material's (solids: `p = (K/ρ0)(ρ − ρ0)`).
+    /// `rigid`: its particles' equation of state is the material's (solids:
+    /// `p = (K/ρ0)(ρ − ρ0)`). `absorbing`: the half-space beyond is of this material.
     pub material: String,
     pub x_mm: [f64; 2],
     pub y_mm: [f64; 2],
+    /// Lattice spacing of a rigid wall's particles [mm] (unused by an absorbing wall).
     pub spacing_mm: f64,
+    /// `rigid` (default) or `absorbing`.
+    #[serde(default, skip_serializing_if = "WallKind::is_rigid")]
+    pub kind: WallKind,
+}
+
+/// What a wall does to the waves that reach it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// Fixed dynamic-boundary particles filling the rectangle (Crespo et al. 2007): waves
+    /// reflect as from a rigid body.
+    #[default]
+    Rigid,
+    /// No particles: the bodies' particles whose lattice cells face the rectangle (across less
+    /// than half a spacing) get viscous dashpots of the wall material's impedance (Lysmer &
+    /// Kuhlemeyer 1969,
+    /// [`crate::engine::terms::lysmer1969_absorbing`]), so that a body of that material behaves
+    /// as if it continued beyond: its outgoing waves leave the domain.
+    Absorbing,
+}
+
+impl WallKind {
+    pub fn is_rigid(&self) -> bool {
+        *self == WallKind::Rigid
+    }
 }
 
 /// When t = 0 is.
@@ -316,6 +344,8 @@ pub struct BuiltScene {
     pub time_origin: TimeOrigin,
     pub impact: Option<Impact>,
     pub probes: Vec<Probe>,
+    /// Dashpot faces of the absorbing walls, in wall order, then particle order.
+    pub absorbing: Vec<Dashpot>,
 }
 
 fn err(field: impl Into<String>, msg: impl Into<String>) -> InputError {

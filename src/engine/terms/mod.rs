@@ -6,6 +6,7 @@ pub mod antoci2007_interface_stress;
 pub mod continuity;
 pub mod gray2001_artificial_stress;
 pub mod hooke_jaumann;
+pub mod lysmer1969_absorbing;
 pub mod molteni2009_density_diffusion;
 pub mod momentum;
 pub mod monaghan1992_viscosity;
