@@ -610,6 +610,20 @@ fn refusals_of_the_second_probe() {
     );
     let err = report("r2");
     assert!(err.contains("scene cannot be read by this build"), "{err}");
+    // A run an older build computed (another physics version) is left out, and said so.
+    exec(
+        &good,
+        "UPDATE runs SET physics_version = physics_version - 1 WHERE velocity_m_s = 300;",
+    );
+    let err = report("r3");
+    assert!(
+        err.contains("1 run stored for this study by an older build (physics version")
+            && err.contains("is left out"),
+        "{err}"
+    );
+    let md = std::fs::read_to_string(d.path().join("r3/cells/index.md")).unwrap();
+    assert!(md.contains("by an older build"), "{md}");
+    assert!(!md.contains("| 300 |"), "{md}");
     // Query: ranges with three dots or upside down; != keeps empty cells.
     let q = |extra: &[&str]| {
         let mut args = vec!["query", "--db", s(&good), "--format", "json"];

@@ -158,7 +158,8 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
     let mut st = conn.prepare(&format!(
         "SELECT r.key, s.label, r.status, s.params_json, r.config_json, r.scene, r.velocity_m_s,
                 r.rock_dx_mm, r.water_dx_mm, r.eos, r.coupling, r.end_time_us,
-                r.particles, r.steps, r.wall_time_s, r.energy_growth_rel, r.error, {}
+                r.particles, r.steps, r.wall_time_s, r.energy_growth_rel, r.error, {},
+                r.physics_version
          FROM study_runs s JOIN runs r ON r.key = s.key WHERE s.study = ?1 ORDER BY r.key",
         metrics.join(", ")
     ))?;
@@ -219,9 +220,25 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                     })
                     .collect::<Result<_, _>>()?,
             };
-            Ok((damaged, run))
+            let version: i64 = r.get(17 + METRICS.len())?;
+            Ok((damaged, run, version))
         })?
         .collect::<Result<Vec<_>, _>>()?;
+    // Runs an older build computed (another physics version, so another key) stay linked to
+    // the study in the store; the report is of this build's physics only.
+    let current = i64::from(crate::engine::PHYSICS_VERSION);
+    let older: BTreeMap<i64, usize> =
+        runs.iter()
+            .filter(|(_, _, v)| *v != current)
+            .fold(BTreeMap::new(), |mut m, (_, _, v)| {
+                *m.entry(*v).or_default() += 1;
+                m
+            });
+    let runs: Vec<_> = runs
+        .into_iter()
+        .filter(|(_, _, v)| *v == current)
+        .map(|(d, r, _)| (d, r))
+        .collect();
     // A key jetcut did not write (a hand edit) names files of the report: such runs are left
     // out, with a warning.
     let is_key = crate::names::is_job_key;
@@ -235,6 +252,14 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
             )
         })
         .collect();
+    for (v, n) in &older {
+        warnings.push(format!(
+            "{n} run{} stored for this study by an older build (physics version {v}; this \
+             build has {current}) {} left out: the report shows this build's physics only",
+            if *n == 1 { "" } else { "s" },
+            if *n == 1 { "is" } else { "are" }
+        ));
+    }
     let runs: Vec<_> = runs.into_iter().filter(|(_, r)| is_key(&r.key)).collect();
     warnings.extend(runs.iter().filter(|(d, _)| !d.is_empty()).map(|(d, r)| {
         format!(
