@@ -22,10 +22,22 @@
 
 mod common;
 
-use jetcut::engine::job::{FinalState, Job, JobResult, OutputSpec};
+use jetcut::engine::job::{FinalState, Job, JobResult, Numerics, OutputSpec, ViscosityExpansion};
 use jetcut::engine::scene::SceneSpec;
 use serde_json::json;
 use std::collections::BTreeMap;
+
+/// The viscosity on approaching pairs only (`viscosity_expansion: none`), so that the pulses
+/// keep their shape over the 40–60 mm they travel: the default's damping of receding solid
+/// pairs brings a free floor's echo from 0.96 down to 0.84 of the incident pulse, and the
+/// oblique trains (16 spacings per wavelength) to a third. What is measured here is the
+/// boundary.
+fn compression_only() -> Numerics {
+    Numerics {
+        viscosity_expansion: ViscosityExpansion::None,
+        ..Default::default()
+    }
+}
 
 const W_MM: f64 = 2.0;
 const DX_MM: f64 = 0.125;
@@ -65,7 +77,7 @@ fn column(shear: bool, floor: Option<f64>, t_us: f64, snapshot_us: Option<f64>) 
     } });
     Job {
         scene: serde_json::from_value::<SceneSpec>(scene).expect("scene parses"),
-        numerics: Default::default(),
+        numerics: compression_only(),
         end_time_us: t_us,
         output: OutputSpec {
             snapshot_interval_us: snapshot_us,
@@ -295,7 +307,7 @@ fn oblique_reflection(shear: bool) -> f64 {
     };
     let job = |scene: SceneSpec, snapshot_us: Option<f64>| Job {
         scene,
-        numerics: Default::default(),
+        numerics: compression_only(),
         end_time_us: t2,
         output: OutputSpec {
             snapshot_interval_us: snapshot_us,

@@ -18,7 +18,7 @@ use super::table::{num, render};
 use super::{out, Format, EXIT_OK};
 use super::{CliError, CliResult};
 use crate::engine::estimate::estimate;
-use crate::engine::job::{Job, Numerics, OutputSpec};
+use crate::engine::job::{Job, Numerics, OutputSpec, ViscosityExpansion};
 use crate::engine::scene::SceneSpec;
 use crate::engine::{self};
 
@@ -152,13 +152,18 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
     if !want(Case::Rings) {
         return v;
     }
+    // PySPH's scheme: viscosity on approaching pairs only.
+    let pysph = |n: Numerics| Numerics {
+        viscosity_expansion: ViscosityExpansion::None,
+        ..n
+    };
     v.push((
         "PySPH rings (2 rubber annuli), no skipping".to_string(),
-        for_steps(job(rings.clone(), no_skipping(), 1.0), a.steps * 20),
+        for_steps(job(rings.clone(), pysph(no_skipping()), 1.0), a.steps * 20),
     ));
     v.push((
         "PySPH rings (2 rubber annuli)".to_string(),
-        for_steps(job(rings, Numerics::default(), 1.0), a.steps * 20),
+        for_steps(job(rings, pysph(Numerics::default()), 1.0), a.steps * 20),
     ));
     v
 }

@@ -32,6 +32,21 @@ pub enum ContactMode {
     Kernel,
 }
 
+/// Between which particles the viscosity also damps separation (`engine::terms::
+/// monaghan1992_viscosity`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscosityExpansion {
+    /// Approaching pairs only, everywhere (Monaghan 1992 as the paper has it).
+    None,
+    /// Solid–solid and solid–wall pairs also when receding: the release fronts in the rock
+    /// stop ringing into tension that fails it.
+    #[default]
+    Solid,
+    /// Every pair also when receding.
+    All,
+}
+
 /// Numerical settings. Defaults are the paper's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -55,6 +70,9 @@ pub struct Numerics {
     pub viscosity_beta: f64,
     /// η²/h² in the viscosity denominator. Default 0.01.
     pub viscosity_eta2_h2: f64,
+    /// Where the viscosity's linear term also acts on receding pairs: `none`, `solid`
+    /// (default) or `all`.
+    pub viscosity_expansion: ViscosityExpansion,
     /// Gray–Monaghan–Swift artificial stress in solids. Default on.
     pub artificial_stress: bool,
     /// Artificial stress ε. Default 0.3.
@@ -95,6 +113,7 @@ impl Default for Numerics {
             viscosity_alpha: 1.0,
             viscosity_beta: 2.0,
             viscosity_eta2_h2: 0.01,
+            viscosity_expansion: ViscosityExpansion::Solid,
             artificial_stress: true,
             artificial_stress_epsilon: 0.3,
             artificial_stress_exponent: 4,

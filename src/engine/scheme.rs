@@ -6,7 +6,7 @@
 
 use super::contact;
 use super::damage::{self, DamageModel, Stress};
-use super::job::{Coupling, Numerics};
+use super::job::{Coupling, Numerics, ViscosityExpansion};
 use super::kernel::Kernel;
 use super::lanes::Lanes;
 use super::material::Material;
@@ -85,11 +85,16 @@ impl Scheme {
         let [has_fluid, has_solid, has_wall] = phases_present;
         let continuity = Term::Continuity(Continuity);
         let stress = Term::StressDivergence(StressDivergence);
-        let visc = Term::Viscosity(MonaghanViscosity {
-            alpha: num.viscosity_alpha,
-            beta: num.viscosity_beta,
-            eta2: num.viscosity_eta2_h2,
-        });
+        let viscosity = |expansion: bool| {
+            Term::Viscosity(MonaghanViscosity {
+                alpha: num.viscosity_alpha,
+                beta: num.viscosity_beta,
+                eta2: num.viscosity_eta2_h2,
+                expansion,
+            })
+        };
+        let visc = viscosity(num.viscosity_expansion == ViscosityExpansion::All);
+        let solid_visc = viscosity(num.viscosity_expansion != ViscosityExpansion::None);
         let interface = has_fluid && has_solid && num.coupling == Coupling::InterfaceStress;
         let art = (has_solid && num.artificial_stress).then_some(ArtificialStress {
             epsilon: num.artificial_stress_epsilon,
@@ -125,7 +130,7 @@ impl Scheme {
             let mut ss: Terms = vec![
                 continuity.clone(),
                 stress.clone(),
-                visc.clone(),
+                solid_visc.clone(),
                 Term::VelocityGradient(VelocityGradient),
             ];
             if let Some(a) = &art {
@@ -136,7 +141,7 @@ impl Scheme {
                 table[s][w] = vec![
                     continuity.clone(),
                     stress.clone(),
-                    visc.clone(),
+                    solid_visc.clone(),
                     Term::VelocityGradient(VelocityGradient),
                 ];
                 table[w][s] = vec![continuity.clone()];

@@ -7,6 +7,16 @@
 //! `De_i/Dt += ½ Σ_j m_j Π_ij v_ij·∇_i W_ij`. Defaults α = 1, β = 2, η² = 0.01 h_ij².
 //! (The paper writes `+Π δ` inside eq. 7; with Π ≥ 0 for approaching pairs the dissipative
 //! sign is the one used here.)
+//!
+//! With `expansion`, receding pairs (`v_ij·x_ij > 0`) take the linear term as well,
+//! `Π_ij = −α c̄_ij φ_ij/ρ̄_ij` (< 0: it opposes the separation, and heats, `v_ij·∇_i W_ij < 0`),
+//! so the dissipation acts on both signs of the velocity jump as an acoustic Riemann solver's
+//! does (the interparticle contact algorithm of Parshikov & Medin 2002, J. Comput. Phys. 180,
+//! 358, whose pair pressure carries `½ ρc (u_L − u_R)` for either sign). Measured on a granite
+//! flyer plate impact (0.125 mm): behind the unloading edge of the compressive pulse the
+//! lattice rings into tension of 13 % of the pulse amplitude with compression-only viscosity,
+//! 3.7 % with it (1 % after 5 mm of travel), and the spall tension comes out at 1.00 of the
+//! exact ρ c_p v/2 instead of 1.16.
 
 use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 
@@ -16,17 +26,23 @@ pub struct MonaghanViscosity {
     pub beta: f64,
     /// η²/h² (default 0.01).
     pub eta2: f64,
+    /// Also damp receding pairs (linear term only).
+    pub expansion: bool,
 }
 
 impl PairTerm for MonaghanViscosity {
     fn name(&self) -> &'static str {
-        "monaghan_viscosity"
+        if self.expansion {
+            "monaghan_viscosity_both_signs"
+        } else {
+            "monaghan_viscosity"
+        }
     }
     #[inline(always)]
     fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let vr = p.vx * p.dx + p.vy * p.dy;
         let approaching = vr.lt(L::splat(0.0));
-        if approaching.none() {
+        if !self.expansion && approaching.none() {
             return;
         }
         // φ = h v·r/D with D = r² + η²h²; Π = (−α c̄ φ + β φ²)/ρ̄, in one division.
@@ -36,8 +52,13 @@ impl PairTerm for MonaghanViscosity {
         let rho = L::splat(0.5) * (p.of_i(Col::Rho) + p.of_j(Col::Rho));
         let pi = (L::splat(-self.alpha) * cbar * hv * den + L::splat(self.beta) * hv * hv)
             / (den * den * rho);
-        // Receding lanes add zero (a no-op on the sums).
-        let pi = L::select(approaching, pi, L::splat(0.0));
+        let pi = if self.expansion {
+            let linear = L::splat(-self.alpha) * cbar * hv / (den * rho);
+            L::select(approaching, pi, linear)
+        } else {
+            // Receding lanes add zero (a no-op on the sums).
+            L::select(approaching, pi, L::splat(0.0))
+        };
         let mj = p.mj;
         c.ax = c.ax - mj * pi * p.gx;
         c.ay = c.ay - mj * pi * p.gy;
