@@ -266,6 +266,7 @@ pub struct Field {
     pub value_label: String,
     pub x_mm: Vec<f64>,
     pub y_mm: Vec<f64>,
+    /// Per particle; NaN where the field does not apply (drawn grey, off the colour scale).
     pub value: Vec<f64>,
     /// Marker size [mm] per particle (its spacing).
     pub size_mm: Vec<f64>,
@@ -349,10 +350,13 @@ fn render_field<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Field) -> 
         .disable_mesh()
         .draw()
         .map_err(e)?;
+    // A value that is not a number (a particle the field does not apply to) is drawn grey.
+    let grey = RGBColor(200, 200, 200);
     ctx.draw_series((0..f.x_mm.len()).map(|k| {
         let t = (f.value[k] - vmin) / (vmax - vmin);
         let (x, y, s) = (f.x_mm[k], f.y_mm[k], half(k));
-        Rectangle::new([(x - s, y - s), (x + s, y + s)], colour(t).filled())
+        let c = if t.is_nan() { grey } else { colour(t) };
+        Rectangle::new([(x - s, y - s), (x + s, y + s)], c.filled())
     }))
     .map_err(e)?;
     // Colour bar.

@@ -1132,6 +1132,18 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             },
             "Velocity magnitude of every particle at the final time (as the paper's Figs. 9–13).",
         )?;
+        // Damage is a solid's: fluid and wall particles are drawn grey, off the scale, so that
+        // they do not read as intact rock.
+        let solids = solid_bodies(r);
+        let damage = (0..fs.damage.len())
+            .map(|k| {
+                let body = fs.bodies.get(fs.body[k] as usize);
+                match (&solids, body) {
+                    (Some(set), Some(name)) if !set.contains(name) => f64::NAN,
+                    _ => fs.damage[k],
+                }
+            })
+            .collect();
         cx.field(
             &format!("field_{short}_damage"),
             &Field {
@@ -1139,12 +1151,33 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 value_label: "damage D".into(),
                 x_mm: fs.x_mm.clone(),
                 y_mm: fs.y_mm.clone(),
-                value: fs.damage.clone(),
+                value: damage,
                 size_mm: size,
                 limits: Some((0.0, 1.0)),
             },
-            "Damage D (1 = failed) of every particle at the final time.",
+            "Damage D (1 = failed) of every solid particle at the final time; water and wall \
+             particles in grey.",
         )?;
     }
     Ok(())
+}
+
+/// The names of the run's solid bodies (the bodies whose damage a field shows), None if its
+/// scene cannot be read by this build.
+fn solid_bodies(r: &Run) -> Option<std::collections::BTreeSet<String>> {
+    use crate::engine::material::MaterialSpec;
+    let scene = r.scene_spec.as_ref()?.to_bodies().ok()?;
+    Some(
+        scene
+            .bodies
+            .iter()
+            .filter(|b| {
+                matches!(
+                    scene.materials.get(&b.material).map(|m| m.resolve()),
+                    Some(Ok(MaterialSpec::Solid(_)))
+                )
+            })
+            .map(|b| b.name.clone())
+            .collect(),
+    )
 }
