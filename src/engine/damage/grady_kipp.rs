@@ -16,10 +16,21 @@ use crate::engine::InputError;
 ///
 /// `dD^(1/3)/dt = c_g (4π k ε^m / 3)^(1/3)`   while ε > 0,
 ///
-/// independent of the particle size. Cracks grow only while loaded: unloading stops damage.
-/// Under a constant strain rate ε̇ this integrates to
-/// `D = 36π k c_g³ ε̇^m t^(m+3)/(m+3)³`, a dynamic strength rising as ε̇^(3/(m+3)); with k
-/// from the static strength and a specimen volume, slow loading fails at the static envelope.
+/// independent of the particle size, while the particle is on or outside the static envelope
+/// (F ≥ 1, ε ≥ ε_t = σt/E). Cracks grow only while so loaded: unloading stops damage.
+///
+/// The threshold: k is set so that the reference specimen (volume V_ref) holds one flaw
+/// weaker than ε_t, `k V_ref ε_t^m = 1`. A particle of volume V holds on average
+/// `V/V_ref` such flaws — 2.5e-7 for a 0.25 mm particle against the 54 mm disc — so in Benz &
+/// Asphaug's explicit flaw assignment it has none below the envelope; the continuum form
+/// without the threshold let any tension damage, however small, which made the quasi-static
+/// strength fall towards zero with the loading rate and let SPH ringing of a few per cent of a
+/// wave's amplitude damage a whole block.
+///
+/// Under a constant strain rate ε̇ from zero this integrates, from t_0 = ε_t/ε̇ on, to
+/// `D^(1/3) = c_g (4πk/3)^(1/3) ε̇^(m/3) (t^(m/3+1) − t_0^(m/3+1))/(m/3 + 1)`: slow loading
+/// fails at the static envelope, fast loading above it, the dynamic strength rising towards
+/// ε̇^(3/(m+3)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GradyKipp {
     pub youngs: f64,
@@ -89,7 +100,8 @@ impl DamageModel for GradyKipp {
     }
     fn update(&self, stress: &Stress, damage: f64, _history: &mut [f64], dt: f64) -> f64 {
         let eps = self.equivalent_strain(stress);
-        if damage >= 1.0 || eps <= 0.0 {
+        // Inside the static envelope (F < 1) no flaw is active.
+        if damage >= 1.0 || eps < self.envelope.tensile / self.youngs {
             return damage;
         }
         let root = damage.cbrt() + dt * self.rate * eps.powf(self.m / 3.0);

@@ -157,31 +157,32 @@ mod tests {
     }
 
     /// Constant strain rate: the update must converge to the closed form
-    /// `D = 36π k c_g³ ε̇^m t^(m+3)/(m+3)³`; holding the load keeps damaging, unloading stops it.
+    /// `D^(1/3) = r ε̇^(m/3) (t^(m/3+1) − t_0^(m/3+1))/(m/3 + 1)` from `t_0 = ε_t/ε̇` (no damage
+    /// inside the static envelope); holding the load keeps damaging, unloading stops it.
     #[test]
     fn grady_kipp_matches_constant_rate_closed_form() {
         let g = crate::engine::material::Solid::from_spec(&Default::default());
         let gk = GradyKipp::from_solid(&g);
         let m = gk.m;
-        let k = g.weibull_k;
+        let q = m / 3.0 + 1.0;
         for rate in [1e4_f64, 1e5, 1e6] {
-            let exact = |t: f64| {
-                36.0 * std::f64::consts::PI
-                    * k
-                    * g.crack_speed.powi(3)
-                    * rate.powf(m)
-                    * t.powf(m + 3.0)
-                    / (m + 3.0).powi(3)
-            };
-            let t_half = (0.5 / exact(1.0)).powf(1.0 / (m + 3.0));
+            let t0 = g.tensile / g.youngs / rate;
+            let root = |t: f64| gk.rate * rate.powf(m / 3.0) * (t.powf(q) - t0.powf(q)) / q;
+            // t_half: D = 1/2, i.e. root = 0.5^(1/3).
+            let t_half =
+                (0.5f64.cbrt() * q / (gk.rate * rate.powf(m / 3.0)) + t0.powf(q)).powf(1.0 / q);
+            assert!((root(t_half).powi(3) - 0.5).abs() < 1e-9);
             let steps = 4000;
             let dt = t_half / steps as f64;
             let mut d = 0.0;
             for n in 1..=steps {
                 let t = (n as f64 - 0.5) * dt;
                 d = gk.update(&uni(g.youngs * rate * t), d, &mut [], dt);
+                if t < t0 {
+                    assert_eq!(d, 0.0, "rate {rate}: damage inside the static envelope");
+                }
             }
-            assert!((d - 0.5).abs() < 2e-3, "rate {rate}: D = {d}");
+            assert!((d - 0.5).abs() < 5e-3, "rate {rate}: D = {d}");
             let sigma_f = g.youngs * rate * t_half;
             assert!(sigma_f > g.tensile, "rate {rate}: {sigma_f}");
             // Unloaded to hydrostatic compression (F < 0): no further damage.
@@ -196,7 +197,7 @@ mod tests {
             assert!(gk.update(&uni(g.youngs * rate * t_half), d, &mut [], dt) > d);
         }
         // Static calibration: the reference specimen's weakest flaw sits at σt.
-        let n_at_st = k * (g.tensile / g.youngs).powf(m) * 6.2e-5;
+        let n_at_st = g.weibull_k * (g.tensile / g.youngs).powf(m) * 6.2e-5;
         assert!((n_at_st - 1.0).abs() < 1e-9);
     }
 

@@ -1,0 +1,150 @@
+//! Strength against loading rate at a material point (issue 19, point 4).
+//!
+//! Unconfined uniaxial loading at an imposed strain rate ε̇: the intact stress is uniaxial,
+//! σ = ±E ε̇ t along y, and the damage model integrates along it; the axial stress the damaged
+//! point carries is (1 − D) E ε̇ t (unconfined: a failed point holds nothing), and the strength
+//! is its peak. The quasi-static limit must give the solid's σt and σc within 5 %; the dynamic
+//! increase factor DIF = strength/quasi-static strength must not fall with the rate. The
+//! compressive DIF is set beside the split-Hopkinson-bar data of Rae et al. (2020) for Malsburg
+//! granite (`tests/data/rae2020_malsburg_granite_shpb.csv`) and its deviation printed; it is a
+//! comparison, not a fit (the model's parameters are the paper's granite and the defaults).
+
+use jetcut::engine::damage::{DamageModel, FailureLaw, GradyKipp, MohrCoulomb, Stress};
+use jetcut::engine::material::Solid;
+
+/// Peak axial stress magnitude [Pa] under uniaxial loading at `rate` [1/s] (`sign` +1 tension,
+/// −1 compression), stepping the strain by 1e-4 of `eps_scale` up to 30 × it.
+fn strength(model: &dyn DamageModel, youngs: f64, rate: f64, sign: f64, eps_scale: f64) -> f64 {
+    let d_eps = 1e-4 * eps_scale;
+    let dt = d_eps / rate;
+    let (mut d, mut peak) = (0.0f64, 0.0f64);
+    let mut history = vec![0.0; model.history_len()];
+    for n in 1..=300_000 {
+        let eps = (n as f64 - 0.5) * d_eps;
+        let s = Stress {
+            xx: 0.0,
+            yy: sign * youngs * eps,
+            xy: 0.0,
+            zz: 0.0,
+        };
+        d = model.update(&s, d, &mut history, dt);
+        peak = peak.max((1.0 - d) * youngs * eps);
+        if d >= 1.0 {
+            return peak;
+        }
+    }
+    peak
+}
+
+struct Curve {
+    rates: Vec<f64>,
+    dif: Vec<f64>,
+}
+
+impl Curve {
+    /// DIF at `rate` by linear interpolation in log rate.
+    fn at(&self, rate: f64) -> f64 {
+        let x = rate.log10();
+        for k in 1..self.rates.len() {
+            let (a, b) = (self.rates[k - 1].log10(), self.rates[k].log10());
+            if x <= b {
+                let w = ((x - a) / (b - a)).clamp(0.0, 1.0);
+                return self.dif[k - 1] + w * (self.dif[k] - self.dif[k - 1]);
+            }
+        }
+        *self.dif.last().unwrap()
+    }
+}
+
+fn curve(model: &dyn DamageModel, g: &Solid, sign: f64) -> (f64, Curve) {
+    let target = if sign > 0.0 { g.tensile } else { g.compressive };
+    let scale = target / g.youngs;
+    let rates: Vec<f64> = (-3..=10).map(|k| 10f64.powf(k as f64 * 0.5)).collect();
+    let s: Vec<f64> = rates
+        .iter()
+        .map(|&r| strength(model, g.youngs, r, sign, scale))
+        .collect();
+    let quasi_static = s[0];
+    (
+        quasi_static,
+        Curve {
+            rates,
+            dif: s.iter().map(|x| x / quasi_static).collect(),
+        },
+    )
+}
+
+/// Rae et al. (2020): (strain rate [1/s], DIF) of the failed SHPB samples.
+fn rae2020() -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/rae2020_malsburg_granite_shpb.csv"
+    ))
+    .expect("data file");
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("id"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[3].parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn quasi_static_strengths_are_the_solids_and_the_dynamic_increase_never_falls() {
+    let g = Solid::from_spec(&Default::default());
+    let models: [(&str, Box<dyn DamageModel>); 2] = [
+        ("mohr_coulomb", Box::new(MohrCoulomb::from_solid(&g))),
+        ("grady_kipp", Box::new(GradyKipp::from_solid(&g))),
+    ];
+    let data = rae2020();
+    assert_eq!(data.len(), 16);
+    for (name, model) in &models {
+        for (sign, what, target) in [
+            (1.0, "tension", g.tensile),
+            (-1.0, "compression", g.compressive),
+        ] {
+            let (qs, c) = curve(model.as_ref(), &g, sign);
+            let rel = qs / target - 1.0;
+            eprintln!(
+                "{name} {what}: quasi-static {:.2} MPa ({:+.2} % of {:.1}); DIF at 1e1, 1e2, 1e3, \
+                 1e4, 1e5 1/s: {:.2} {:.2} {:.2} {:.2} {:.2}",
+                qs / 1e6,
+                100.0 * rel,
+                target / 1e6,
+                c.at(1e1),
+                c.at(1e2),
+                c.at(1e3),
+                c.at(1e4),
+                c.at(1e5)
+            );
+            assert!(
+                rel.abs() <= 0.05,
+                "{name} {what}: quasi-static {qs:e} vs {target:e}"
+            );
+            for k in 1..c.dif.len() {
+                assert!(
+                    c.dif[k] >= c.dif[k - 1] - 1e-3,
+                    "{name} {what}: DIF falls from {} to {} at {} 1/s",
+                    c.dif[k - 1],
+                    c.dif[k],
+                    c.rates[k]
+                );
+            }
+            if sign < 0.0 {
+                let dev: Vec<f64> = data.iter().map(|&(r, dif)| c.at(r) - dif).collect();
+                let mean = dev.iter().sum::<f64>() / dev.len() as f64;
+                let rms = (dev.iter().map(|x| x * x).sum::<f64>() / dev.len() as f64).sqrt();
+                eprintln!(
+                    "{name} compression against Rae et al. (2020), 16 SHPB tests at 27–323 1/s: \
+                     DIF deviation mean {mean:+.2}, RMS {rms:.2} (the data's own scatter at \
+                     40–45 1/s: 0.63–1.27)"
+                );
+                assert!(mean.is_finite() && rms.is_finite());
+            }
+        }
+    }
+    // The rate-independent model stays at its static strength.
+    let (_, c) = curve(models[0].1.as_ref(), &g, 1.0);
+    assert!(c.dif.iter().all(|x| (x - 1.0).abs() < 1e-3), "{:?}", c.dif);
+}
