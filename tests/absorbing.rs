@@ -369,3 +369,36 @@ fn oblique_p_and_s_trains_at_30_degrees_reflect_little() {
     assert!(p <= 0.10, "P at 30° reflects {p:.4}");
     assert!(s <= 0.15, "S at 30° reflects {s:.4}");
 }
+
+/// The paper case as a half-space: with absorbing floor and sides, doubling the block's width
+/// and depth (22 × 10 → 44 × 20 mm) changes its cut depth and width by at most 5 % at 150, 350
+/// and 885 m/s (measured: not at all — 2.0 / 3.5 / 5.5 mm deep, 3.5 / 4.0 / 7.0 mm wide).
+#[test]
+fn doubling_the_absorbing_block_leaves_the_cut_unchanged() {
+    use jetcut::engine::scene::JetOnBlock;
+    for v in [150.0, 350.0, 885.0] {
+        let cut = |w: f64, d: f64| {
+            let mut job = common::job(
+                SceneSpec::JetOnBlock(JetOnBlock {
+                    jet_velocity_m_s: v,
+                    standoff_mm: 0.2,
+                    block_width_mm: w,
+                    block_depth_mm: d,
+                    ..Default::default()
+                }),
+                Numerics::default(),
+                4.2,
+            );
+            job.output.final_state = false;
+            let m = common::run(&job).metrics;
+            (m.cut_depth_mm.unwrap(), m.cut_width_mm.unwrap())
+        };
+        let (d1, w1) = cut(22.0, 10.0);
+        let (d2, w2) = cut(44.0, 20.0);
+        eprintln!("{v} m/s: 22 × 10 mm: depth {d1}, width {w1}; 44 × 20 mm: {d2}, {w2}");
+        assert!(d1 > 0.0 && w1 > 0.0, "{v} m/s: no cut");
+        assert!(d1 < 10.0, "{v} m/s: the cut reaches the floor");
+        assert!((d2 / d1 - 1.0).abs() <= 0.05, "{v} m/s: depth {d1} → {d2}");
+        assert!((w2 / w1 - 1.0).abs() <= 0.05, "{v} m/s: width {w1} → {w2}");
+    }
+}

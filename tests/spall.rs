@@ -127,12 +127,14 @@ fn failed_rows(r: &JobResult, body: &str) -> Vec<f64> {
     ys
 }
 
-/// Mohr–Coulomb (instantaneous, static σt) and Grady–Kipp (rate-dependent) on the plate
-/// impact at multiples of the static threshold, run to 1.05 (D + 2d)/c_p.
+/// Mohr–Coulomb (instantaneous, static σt), Grady–Kipp (rate-dependent) and the default
+/// Grady–Kipp with the Collins strength on the plate impact at multiples of the static
+/// threshold, run to 1.05 (D + 2d)/c_p.
 ///
 /// Held: below the threshold nothing fails; just above it (1.2×) Mohr–Coulomb fails within
 /// one kernel support (2h = 0.375 mm) of the spall plane; up to 20× (Mohr–Coulomb) and 50×
-/// (Grady–Kipp, whose dynamic threshold lies between 2× and 5× here) nothing fails in the
+/// (both Grady–Kipp models, whose dynamic threshold lies between 2× and 5× here; with the
+/// Collins strength −8.56…−7.19 mm at 5× to −9.56…−6.06 mm at 50×) nothing fails in the
 /// flyer or within 4 mm of the impact face, and the failed zone straddles the spall plane.
 /// Not held (measured, see docs/physics.md): the failed zone widens with the amplitude,
 /// Mohr–Coulomb ±0.56 mm at 2× to [−9.81, −5.56] mm at 50× (and 4 flyer rows), Grady–Kipp
@@ -148,6 +150,10 @@ fn spall_damage_forms_at_the_spall_plane_and_not_at_the_impact_face() {
     for (failure, multiples) in [
         ("mohr_coulomb", &[0.8, 1.2, 2.0, 5.0, 10.0, 20.0][..]),
         ("grady_kipp", &[0.8, 1.2, 2.0, 5.0, 10.0, 20.0, 50.0][..]),
+        (
+            "grady_kipp_collins",
+            &[0.8, 1.2, 2.0, 5.0, 10.0, 20.0, 50.0][..],
+        ),
     ] {
         for &k in multiples {
             let mut r = plate_impact(k * threshold, failure, end, None, Numerics::default());

@@ -9,7 +9,9 @@
 //! granite (`tests/data/rae2020_malsburg_granite_shpb.csv`) and its deviation printed; it is a
 //! comparison, not a fit (the model's parameters are the paper's granite and the defaults).
 
-use jetcut::engine::damage::{DamageModel, FailureLaw, GradyKipp, MohrCoulomb, Stress};
+use jetcut::engine::damage::{
+    DamageModel, FailureLaw, GradyKipp, GradyKippCollins, MohrCoulomb, Stress,
+};
 use jetcut::engine::material::Solid;
 
 /// Peak axial stress magnitude [Pa] under uniaxial loading at `rate` [1/s] (`sign` +1 tension,
@@ -93,9 +95,15 @@ fn rae2020() -> Vec<(f64, f64)> {
 #[test]
 fn quasi_static_strengths_are_the_solids_and_the_dynamic_increase_never_falls() {
     let g = Solid::from_spec(&Default::default());
-    let models: [(&str, Box<dyn DamageModel>); 2] = [
+    let models: [(&str, Box<dyn DamageModel>); 3] = [
         ("mohr_coulomb", Box::new(MohrCoulomb::from_solid(&g))),
         ("grady_kipp", Box::new(GradyKipp::from_solid(&g))),
+        // Its damage is Grady–Kipp's; its strength cap (√J2 ≤ Y_i(P), 188 MPa at σc/3 against
+        // σc/√3 = 92 MPa) is not reached before failure in unconfined loading.
+        (
+            "grady_kipp_collins",
+            Box::new(GradyKippCollins::from_solid(&g)),
+        ),
     ];
     let data = rae2020();
     assert_eq!(data.len(), 16);

@@ -258,7 +258,9 @@ impl<'a> Monitor<'a> {
                     if ph == Phase::Solid {
                         if let Material::Solid(sm) = mat {
                             let keep = d.keep[i];
-                            let rho = if keep < 1.0 {
+                            // A damaged particle carries no (or less) tension: its volumetric
+                            // energy counts from compression only.
+                            let rho = if parts.damage[i] > 0.0 {
                                 s.rho[i].max(sm.rho0)
                             } else {
                                 s.rho[i]

@@ -58,7 +58,10 @@ pub struct SolidSpec {
     /// Friction angle φ [degrees] of the Mohr–Coulomb envelope. Default: none, meaning the
     /// envelope through both uniaxial strengths, `sin φ = (σc − σt)/(σc + σt)` (61° for granite).
     pub friction_angle_deg: Option<f64>,
-    /// Failure model. Default `mohr_coulomb`.
+    /// Failure model: `grady_kipp_collins` (default: rate-dependent Grady–Kipp damage with the
+    /// Collins et al. 2004 strength, so damaged rock keeps its friction under compression),
+    /// `mohr_coulomb` (instantaneous, static strength), `grady_kipp` (damage only: a failed
+    /// particle drops its deviator) or `none` (elastic).
     pub failure: FailureSpec,
     /// Weibull modulus m of the flaw population `n(ε) = k ε^m` (Grady–Kipp). Default 9,
     /// the value Benz & Asphaug (1995, Comput. Phys. Commun. 87, 253) use for basalt; Grady &
@@ -74,6 +77,38 @@ pub struct SolidSpec {
     /// Crack growth speed as a fraction of the P-wave speed, `c_g = f c_p`. Default 0.4
     /// (Melosh, Ryan & Asphaug 1992, J. Geophys. Res. 97, 14735).
     pub crack_speed_fraction: f64,
+    /// Strength of intact and damaged rock for `failure: grady_kipp_collins`.
+    pub collins: CollinsSpec,
+}
+
+/// The Collins, Melosh & Ivanov (2004) strength parameters (`engine::damage::Collins`).
+/// Defaults: granite, as tabulated from Collins et al. (2004) in miluphcuda's
+/// `material-config/material_data/granite.plasticity.cfg`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollinsSpec {
+    /// Intact cohesion Y_0 [Pa] (strength on √J2 at zero pressure). Default 90e6.
+    pub cohesion_pa: f64,
+    /// Intact internal friction μ_i. Default 2.0.
+    pub friction: f64,
+    /// Von Mises limit Y_M [Pa] of intact rock at high pressure. Default 1.5e9.
+    pub limit_pa: f64,
+    /// Cohesion Y_0d [Pa] of fully damaged rock. Default 0.
+    pub damaged_cohesion_pa: f64,
+    /// Friction μ_d of fully damaged rock. Default 0.8.
+    pub damaged_friction: f64,
+}
+
+impl Default for CollinsSpec {
+    fn default() -> Self {
+        CollinsSpec {
+            cohesion_pa: 90e6,
+            friction: 2.0,
+            limit_pa: 1.5e9,
+            damaged_cohesion_pa: 0.0,
+            damaged_friction: 0.8,
+        }
+    }
 }
 
 impl Default for SolidSpec {
@@ -85,11 +120,12 @@ impl Default for SolidSpec {
             tensile_strength_pa: 10.7e6,
             compressive_strength_pa: 160e6,
             friction_angle_deg: None,
-            failure: FailureSpec::MohrCoulomb,
+            failure: FailureSpec::GradyKippCollins,
             weibull_modulus: 9.0,
             flaw_reference_volume_m3: 6.2e-5,
             weibull_k_per_m3: None,
             crack_speed_fraction: 0.4,
+            collins: CollinsSpec::default(),
         }
     }
 }
@@ -171,6 +207,7 @@ pub struct Solid {
     pub weibull_k: f64,
     /// Crack growth speed c_g [m/s].
     pub crack_speed: f64,
+    pub collins: CollinsSpec,
 }
 
 impl Solid {
@@ -197,6 +234,7 @@ impl Solid {
             weibull_m: m,
             weibull_k,
             crack_speed: s.crack_speed_fraction * c_p,
+            collins: s.collins,
         }
     }
 

@@ -72,6 +72,9 @@ pub struct Scheme {
     row_has_empty: [bool; Phase::COUNT],
     /// The absorbing walls' dashpot faces ([`Scheme::with_absorbing`]).
     absorbing: Vec<Dashpot>,
+    /// Per material index: its damage model is a strength model
+    /// ([`DamageModel::yield_strength`]).
+    strength: Vec<bool>,
 }
 
 impl Scheme {
@@ -170,11 +173,18 @@ impl Scheme {
                 }
             }
         }
-        let damage = materials
+        let damage: Vec<Option<Box<dyn DamageModel>>> = materials
             .iter()
             .map(|m| match m {
                 Material::Solid(sm) if has_solid => damage::model_for(sm),
                 _ => None,
+            })
+            .collect();
+        let strength = damage
+            .iter()
+            .map(|m| {
+                m.as_ref()
+                    .is_some_and(|m| m.yield_strength(0.0, 0.0).is_some())
             })
             .collect();
         let sets = table.map(|row| row.map(|terms| TermSet::from_terms(&terms)));
@@ -195,6 +205,7 @@ impl Scheme {
             term_names,
             skip_quiescent: num.skip_quiescent,
             absorbing: Vec::new(),
+            strength,
         }
     }
 
@@ -248,6 +259,12 @@ impl Scheme {
                     *dih = 1.0 / props.h[i];
                     if props.phase[i] == Phase::Solid {
                         let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
+                        // A strength model limits the deviator itself (`damage_step`).
+                        let keep = if self.strength[props.material[i] as usize] {
+                            1.0
+                        } else {
+                            keep
+                        };
                         *dp = p_eff;
                         *dkeep = keep;
                         *dsxx = -p_eff + keep * s.sxx[i];
@@ -306,36 +323,64 @@ impl Scheme {
             .max()
             .unwrap_or(0);
         resize_zeroed(history, damage.len() * stride, 0.0);
-        let (rho, e) = (&s.rho, &s.e);
-        let step =
-            |i: usize,
-             (dmg, sxx, sxy, syy, szz): (&mut f64, &mut f64, &mut f64, &mut f64, &mut f64),
-             hist: &mut [f64]| {
-                if props.phase[i] != Phase::Solid || *dmg >= 1.0 {
-                    return;
-                }
-                let k = props.material[i] as usize;
-                let Some(model) = &self.damage[k] else {
-                    return;
-                };
-                let p = self.materials[k].pressure_and_sound_speed(rho[i], e[i]).0;
-                let st = Stress {
-                    xx: -p + *sxx,
-                    yy: -p + *syy,
-                    xy: *sxy,
-                    zz: -p + *szz,
-                };
+        let rho = &s.rho;
+        let step = |i: usize,
+                    (dmg, sxx, sxy, syy, szz, heat): (
+            &mut f64,
+            &mut f64,
+            &mut f64,
+            &mut f64,
+            &mut f64,
+            &mut f64,
+        ),
+                    hist: &mut [f64]| {
+            if props.phase[i] != Phase::Solid {
+                return;
+            }
+            let k = props.material[i] as usize;
+            let Some(model) = &self.damage[k] else {
+                return;
+            };
+            // A failed particle of a strength model keeps its frictional strength.
+            if *dmg >= 1.0 && !self.strength[k] {
+                return;
+            }
+            let p = self.materials[k].pressure_and_sound_speed(rho[i], *heat).0;
+            let st = Stress {
+                xx: -p + *sxx,
+                yy: -p + *syy,
+                xy: *sxy,
+                zz: -p + *szz,
+            };
+            if *dmg < 1.0 {
                 *dmg = model.update(&st, *dmg, &mut hist[..model.history_len()], dt);
-                if *dmg >= 1.0 {
+            }
+            match model.yield_strength(p, *dmg) {
+                Some(y) => {
+                    // Radial return of the deviator onto √J2 = Y; the elastic energy it
+                    // releases, (J2 − Y²)/(2Gρ) per mass, becomes heat.
+                    let j2 = 0.5 * (*sxx * *sxx + *syy * *syy + *szz * *szz) + *sxy * *sxy;
+                    if j2 > y * y {
+                        let f = y / j2.sqrt();
+                        (*sxx, *sxy, *syy, *szz) = (f * *sxx, f * *sxy, f * *syy, f * *szz);
+                        if let Material::Solid(sm) = &self.materials[k] {
+                            *heat += (j2 - y * y) / (2.0 * sm.shear * rho[i]);
+                        }
+                    }
+                }
+                None if *dmg >= 1.0 => {
                     (*sxx, *sxy, *syy, *szz) = (0.0, 0.0, 0.0, 0.0);
                 }
-            };
+                None => {}
+            }
+        };
         let columns = (
             damage.par_iter_mut(),
             s.sxx.par_iter_mut(),
             s.sxy.par_iter_mut(),
             s.syy.par_iter_mut(),
             s.szz.par_iter_mut(),
+            s.e.par_iter_mut(),
         );
         if stride == 0 {
             columns
@@ -465,9 +510,10 @@ impl Scheme {
                             *ay = acc.ay + gy;
                             *de = acc.heat;
                             *strain = hooke_jaumann::effective_strain_rate(&acc.l);
+                            let k = props.material[i] as usize;
                             *ds = match (
-                                &self.materials[props.material[i] as usize],
-                                parts.damage[i] < 1.0,
+                                &self.materials[k],
+                                parts.damage[i] < 1.0 || self.strength[k],
                             ) {
                                 (Material::Solid(m), true) => hooke_jaumann::stress_rate(
                                     m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],

@@ -6,9 +6,11 @@
 //! Convention: tension positive. A particle's damage D ∈ [0, 1] scales what it carries
 //! (see [`effective_stress`]): D = 1 means no tension and no deviatoric stress.
 
+mod collins2004;
 mod grady_kipp;
 mod mohr_coulomb;
 
+pub use collins2004::{Collins, GradyKippCollins};
 pub use grady_kipp::GradyKipp;
 pub use mohr_coulomb::MohrCoulomb;
 
@@ -49,6 +51,15 @@ pub trait DamageModel: Send + Sync {
 
     /// The new damage; `history` holds this particle's [`DamageModel::history_len`] values.
     fn update(&self, stress: &Stress, damage: f64, history: &mut [f64], dt: f64) -> f64;
+
+    /// A strength model's yield strength on √J2 [Pa] at pressure `pressure` (compression
+    /// positive) and damage `damage`: the deviatoric stress is returned radially onto it after
+    /// each step, and damage acts through it alone (the deviator is not scaled by 1 − D nor
+    /// dropped at failure). Default None: no strength model; the deviator carried is
+    /// (1 − D) S and a failed particle drops it.
+    fn yield_strength(&self, _pressure: f64, _damage: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// How a registered model is made from a resolved solid, and the check of its parameters.
@@ -97,6 +108,9 @@ macro_rules! failure_models {
 }
 
 failure_models! {
+    /// Grady–Kipp damage with the pressure-dependent strength of intact and damaged rock of
+    /// Collins, Melosh & Ivanov (2004), see [`GradyKippCollins`]: the default.
+    GradyKippCollins(GradyKippCollins),
     /// Mohr–Coulomb with tension cut-off, see [`MohrCoulomb`].
     MohrCoulomb(MohrCoulomb),
     /// Rate-dependent flaw-activation damage (Grady & Kipp 1980 in the form of Benz & Asphaug
