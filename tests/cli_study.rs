@@ -557,6 +557,11 @@ fn report_is_rebuilt_from_the_store_alone() {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png} is not a PNG");
         assert!(dir.join(png.replace(".png", ".svg")).exists());
     }
+    // Each run says which failure model and which walls its result used.
+    for row in csv_rows(&dir.join("runs.csv")) {
+        assert_eq!(row["failure"], "grady_kipp_collins", "{row:?}");
+        assert_eq!(row["walls"], "absorbing", "{row:?}");
+    }
     // The fit in the CSV equals an independent least-squares fit of the stored depths.
     let rows = query_json(
         &db,

@@ -24,6 +24,11 @@ pub struct Run {
     pub water_dx_mm: Option<f64>,
     pub eos: Option<String>,
     pub coupling: String,
+    /// The target's failure model (store column `failure`).
+    pub failure: Option<String>,
+    /// The scene's walls: `absorbing`, `rigid`, `absorbing and rigid` or `none` (None for an
+    /// unreadable scene).
+    pub walls: Option<String>,
     pub end_time_us: f64,
     /// The stored metrics, in the order of [`METRICS`] (see [`Run::metric`]).
     pub metrics: Vec<Option<f64>>,
@@ -159,7 +164,7 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
         "SELECT r.key, s.label, r.status, s.params_json, r.config_json, r.scene, r.velocity_m_s,
                 r.rock_dx_mm, r.water_dx_mm, r.eos, r.coupling, r.end_time_us,
                 r.particles, r.steps, r.wall_time_s, r.energy_growth_rel, r.error, {},
-                r.physics_version
+                r.physics_version, r.failure
          FROM study_runs s JOIN runs r ON r.key = s.key WHERE s.study = ?1 ORDER BY r.key",
         metrics.join(", ")
     ))?;
@@ -190,7 +195,8 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                     })
                     .ok()
             });
-            let run = Run {
+            let walls = scene_spec.as_ref().and_then(walls_of);
+            let mut run = Run {
                 key,
                 scene_spec,
                 label: r.get(1)?,
@@ -203,6 +209,8 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                 water_dx_mm: real(r, 8, "water_dx_mm", &mut damaged)?,
                 eos: r.get(9)?,
                 coupling: r.get(10)?,
+                failure: None,
+                walls,
                 end_time_us: real(r, 11, "end_time_us", &mut damaged)?.unwrap_or(f64::NAN),
                 particles: int(r, 12, "particles", &mut damaged)?,
                 steps: int(r, 13, "steps", &mut damaged)?,
@@ -221,6 +229,7 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                     .collect::<Result<_, _>>()?,
             };
             let version: i64 = r.get(17 + METRICS.len())?;
+            run.failure = r.get(18 + METRICS.len())?;
             Ok((damaged, run, version))
         })?
         .collect::<Result<Vec<_>, _>>()?;
@@ -295,6 +304,8 @@ pub fn frame(runs: &[Run]) -> PolarsResult<DataFrame> {
         Column::new("water_dx_mm".into(), x(|r| r.water_dx_mm)),
         Column::new("eos".into(), s(|r| r.eos.clone())),
         Column::new("coupling".into(), s(|r| Some(r.coupling.clone()))),
+        Column::new("failure".into(), s(|r| r.failure.clone())),
+        Column::new("walls".into(), s(|r| r.walls.clone())),
         Column::new("end_time_us".into(), x(|r| Some(r.end_time_us))),
     ];
     for (k, d) in METRICS.iter().enumerate() {
@@ -354,4 +365,20 @@ pub fn final_state(
             e => Err(e),
         })?;
     Ok(json.and_then(|j| serde_json::from_str(&j).ok()))
+}
+
+/// What the scene's walls do to waves: `absorbing`, `rigid`, `absorbing and rigid` or `none`.
+fn walls_of(scene: &SceneSpec) -> Option<String> {
+    let b = scene.to_bodies().ok()?;
+    let absorbing = b.walls.iter().any(|w| !w.kind.is_rigid());
+    let rigid = b.walls.iter().any(|w| w.kind.is_rigid());
+    Some(
+        match (absorbing, rigid) {
+            (true, true) => "absorbing and rigid",
+            (true, false) => "absorbing",
+            (false, true) => "rigid",
+            (false, false) => "none",
+        }
+        .to_string(),
+    )
 }
