@@ -691,3 +691,44 @@ fn table1_shows_the_single_axis_particle_beside_the_window_means() {
         "no single particle for the strain rate"
     );
 }
+
+/// At the paper's resolution and time the report sets our cut beside the paper's Table 5 and,
+/// where the two differ by more than 30 %, says what the study shows about why: the model
+/// (plane strain, failure model, walls).
+#[test]
+fn table5_differences_are_explained() {
+    let d = tempfile::tempdir().unwrap();
+    let study = json!({
+        "name": "t5",
+        "description": "Table 5 at the paper's resolution, three velocities",
+        "base": {
+            "scene": { "jet_on_block": { "standoff_mm": 0.2, "block_depth_mm": 10 } },
+            "end_time_us": 4.2
+        },
+        "axes": { "velocity_m_s": [55, 150, 885] }
+    });
+    let f = write(d.path(), "t5.json", &study.to_string());
+    let db = d.path().join("t5.sqlite");
+    let out = d.path().join("reports");
+    let o = jetcut(&["run", s(&f), "--db", s(&db), "--out", s(&out)]);
+    assert!(o.status.success(), "{}", text(&o));
+    let md = std::fs::read_to_string(out.join("t5/index.md")).unwrap();
+    assert!(md.contains("Against the paper's Table 5"), "{md}");
+    let rows = csv_rows(&out.join("t5/sweep1_paper_table5.csv"));
+    let far = rows.iter().any(|r| {
+        r["depth_diff_pct"]
+            .parse::<f64>()
+            .is_ok_and(|x| x.abs() > 30.0)
+    });
+    assert_eq!(
+        far,
+        md.contains("Differences above 30 %"),
+        "the explanation appears exactly when a difference exceeds 30 %: {rows:?}"
+    );
+    if far {
+        assert!(
+            md.contains("plane strain") && md.contains("`grady_kipp_collins`, walls absorbing"),
+            "{md}"
+        );
+    }
+}

@@ -381,10 +381,79 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                     paper::THRESHOLD_M_S
                 ));
                 cx.doc.table(pt);
+                table5_differences(cx, &g, runs);
             }
         }
     }
     Ok(())
+}
+
+/// Where a Table 5 run differs from the paper's depth or width by more than 30 %, say why with
+/// the evidence the study holds: the model (plane strain, its failure model and walls) and,
+/// where the study refined that velocity, how the cut moved under refinement.
+fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
+    let off: Vec<&&Run> = g
+        .iter()
+        .filter(|r| {
+            paper::TABLE5.iter().any(|&(pv, pw, pd)| {
+                let far = |ours: Option<f64>, theirs: f64| {
+                    theirs > 0.0 && ours.is_some_and(|x| (x / theirs - 1.0).abs() > 0.3)
+                };
+                close(r.velocity_m_s, pv)
+                    && (far(r.metric("cut_depth_mm"), pd) || far(r.metric("cut_width_mm"), pw))
+            })
+        })
+        .collect();
+    if off.is_empty() {
+        return;
+    }
+    let vs: Vec<String> = off
+        .iter()
+        .filter_map(|r| r.velocity_m_s.map(fmt_num))
+        .collect();
+    let models: std::collections::BTreeSet<String> = off
+        .iter()
+        .map(|r| {
+            format!(
+                "failure model `{}`, walls {}",
+                r.failure.as_deref().unwrap_or("unknown"),
+                r.walls.as_deref().unwrap_or("unknown")
+            )
+        })
+        .collect();
+    let mut text = format!(
+        "Differences above 30 % at {} m/s. What this study shows about them: these runs are \
+         plane strain (a slot jet, whose load decays with depth as 1/√r; the paper states an \
+         axisymmetric model, 1/r), with {}.",
+        vs.join(", "),
+        models.into_iter().collect::<Vec<_>>().join("; ")
+    );
+    for r in &off {
+        let finer: Vec<&Run> = all
+            .iter()
+            .filter(|o| {
+                o.done()
+                    && close(o.velocity_m_s, r.velocity_m_s.unwrap_or(f64::NAN))
+                    && (o.end_time_us - r.end_time_us).abs() < 1e-9
+                    && o.eos == r.eos
+                    && o.rock_dx_mm.unwrap_or(f64::INFINITY) < spacing(r)
+            })
+            .collect();
+        for o in finer {
+            text.push_str(&format!(
+                " At {} m/s the cut is {} mm deep and {} mm wide at rock spacing {} mm against {} \
+                 and {} mm at {} mm: not converged at the paper's spacing.",
+                fmt_num(r.velocity_m_s.unwrap_or(f64::NAN)),
+                o.metric("cut_depth_mm").map_or("–".into(), fmt_num),
+                o.metric("cut_width_mm").map_or("–".into(), fmt_num),
+                fmt_num(spacing(o)),
+                r.metric("cut_depth_mm").map_or("–".into(), fmt_num),
+                r.metric("cut_width_mm").map_or("–".into(), fmt_num),
+                fmt_num(spacing(r)),
+            ));
+        }
+    }
+    cx.doc.p(text);
 }
 
 /// The metrics a convergence section follows (name, label), from the registry.
