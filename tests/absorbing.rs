@@ -402,3 +402,34 @@ fn doubling_the_absorbing_block_leaves_the_cut_unchanged() {
         assert!((w2 / w1 - 1.0).abs() <= 0.05, "{v} m/s: width {w1} → {w2}");
     }
 }
+
+/// A water slab moving at 1 m/s onto an absorbing floor of granite, whose impedance is 8.6
+/// times the water's: the dashpots' rate ρ_b c_b Δx/m is 8.6 c_w/Δx, which the plain CFL step
+/// (≈ 0.3 Δx/c_w) would integrate at k Δt ≈ 2.6, beyond the predictor–corrector's stable 2;
+/// the time step is limited to k Δt ≤ 1. The water must come to rest on the floor without
+/// energy growth (reflection coefficient (Z − Z_b)/(Z + Z_b) = −0.79: it bounces back a
+/// little, nothing grows).
+#[test]
+fn a_stiff_absorbing_floor_under_water_stays_stable() {
+    let scene = json!({ "bodies": {
+        "materials": { "water": { "preset": "water" }, "granite": granite(1.0) },
+        "bodies": [ { "name": "slab", "material": "water", "spacing_mm": 0.25,
+            "shape": { "rectangle": { "x_mm": [0.0, 2.0], "y_mm": [0.0, 4.0] } },
+            "velocity_m_s": [0.0, -1.0] } ],
+        "walls": [ { "name": "floor", "material": "granite", "kind": "absorbing",
+            "x_mm": [0.0, 2.0], "y_mm": [-1.0, 0.0], "spacing_mm": 0.25 } ],
+        "periodic_x_mm": [0.0, 2.0],
+        "time_origin": "start"
+    } });
+    let job = Job {
+        scene: serde_json::from_value::<SceneSpec>(scene).expect("scene parses"),
+        numerics: Default::default(),
+        end_time_us: 20.0,
+        output: OutputSpec::default(),
+    };
+    let r = common::run(&job);
+    let e = &r.energy;
+    assert!(e.max_growth_rel < 1e-6, "{e:?}");
+    assert!(e.final_kinetic_j_m < 0.5 * e.initial_total_j_m, "{e:?}");
+    assert!(e.absorbed_j_m.unwrap() > 0.0, "{e:?}");
+}

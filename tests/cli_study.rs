@@ -185,8 +185,13 @@ fn an_unstable_job_is_recorded_without_metrics() {
     let mut st = small("with_unstable");
     st["axes"] = json!({ "velocity_m_s": [885] });
     st["base"]["end_time_us"] = json!(1.0);
-    // Far above the stable Courant number: energy grows ~90 % in 3 steps.
-    st["extra_jobs"] = json!([{ "velocity_m_s": 885, "parameters": { "numerics.cfl": 3.0 } }]);
+    // Far above the stable Courant number: energy grows ~90 % in 3 steps. Rigid walls: the
+    // absorbing walls' dashpots would cap the step (k Δt ≤ 1) and keep it stable.
+    st["extra_jobs"] = json!([{ "velocity_m_s": 885, "parameters": {
+        "numerics.cfl": 3.0,
+        "scene.jet_on_block.floor": "rigid",
+        "scene.jet_on_block.sides": "rigid"
+    } }]);
     let f = write(d.path(), "u.json", &st.to_string());
     let db = d.path().join("store.sqlite");
     let o = jetcut(&["run", s(&f), "--db", s(&db), "--threads", "1"]);
@@ -716,9 +721,9 @@ fn table5_differences_are_explained() {
     assert!(md.contains("Against the paper's Table 5"), "{md}");
     let rows = csv_rows(&out.join("t5/sweep1_paper_table5.csv"));
     let far = rows.iter().any(|r| {
-        r["depth_diff_pct"]
-            .parse::<f64>()
-            .is_ok_and(|x| x.abs() > 30.0)
+        ["depth_diff_pct", "width_diff_pct"]
+            .iter()
+            .any(|c| r[*c].parse::<f64>().is_ok_and(|x| x.abs() > 30.0))
     });
     assert_eq!(
         far,

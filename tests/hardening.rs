@@ -617,12 +617,12 @@ fn refusals_of_the_second_probe() {
     );
     let err = report("r3");
     assert!(
-        err.contains("1 run stored for this study by an older build (physics version")
+        err.contains("1 run stored for this study by another build (physics version")
             && err.contains("is left out"),
         "{err}"
     );
     let md = std::fs::read_to_string(d.path().join("r3/cells/index.md")).unwrap();
-    assert!(md.contains("by an older build"), "{md}");
+    assert!(md.contains("by another build"), "{md}");
     assert!(!md.contains("| 300 |"), "{md}");
     // Query: ranges with three dots or upside down; != keeps empty cells.
     let q = |extra: &[&str]| {

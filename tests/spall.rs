@@ -174,8 +174,11 @@ fn spall_damage_forms_at_the_spall_plane_and_not_at_the_impact_face() {
                 assert!(target.is_empty(), "{failure} {k}×: {target:?} failed");
                 continue;
             }
-            if failure == "mohr_coulomb" {
+            if failure == "mohr_coulomb" || k >= 5.0 {
                 assert!(!target.is_empty(), "{failure} {k}×: no spall");
+            } else {
+                // The rate-dependent models' dynamic threshold lies between 2× and 5× here.
+                assert!(target.is_empty(), "{failure} {k}×: spalled {target:?}");
             }
             if failure == "mohr_coulomb" && k <= 1.2 {
                 assert!(

@@ -6,7 +6,7 @@ mod common;
 
 use jetcut::engine::job::{Coupling, Numerics};
 use jetcut::engine::material::{EosKind, FluidSpec};
-use jetcut::engine::scene::{JetOnBlock, PlaneImpact, SceneSpec};
+use jetcut::engine::scene::{JetOnBlock, PlaneImpact, SceneSpec, WallKind};
 use jetcut::engine::EngineError;
 
 fn jet(v: f64, eos: EosKind) -> JetOnBlock {
@@ -173,14 +173,20 @@ fn tensile_instability_shows_without_artificial_stress_and_the_guard_catches_it(
 
 #[test]
 fn a_cfl_above_the_stable_limit_is_caught_by_a_guard() {
-    // Measured on the paper case: no energy growth at C = 1, 1.2 % at 1.8; from 2 on a guard
-    // must stop the run (which one depends on how the blow-up first shows).
+    // Measured on the paper case with rigid walls: no energy growth at C = 1; from 1.5 on a
+    // guard must stop the run (which one depends on how the blow-up first shows). Rigid: the
+    // absorbing walls' dashpots cap the step at k Δt ≤ 1 (C ≈ 0.67 for granite on granite).
     for cfl in [2.0, 3.0, 5.0] {
         let n = Numerics {
             cfl,
             ..Default::default()
         };
-        let job = common::job(SceneSpec::JetOnBlock(jet(885.0, EosKind::Linear)), n, 4.2);
+        let scene = JetOnBlock {
+            floor: WallKind::Rigid,
+            sides: WallKind::Rigid,
+            ..jet(885.0, EosKind::Linear)
+        };
+        let job = common::job(SceneSpec::JetOnBlock(scene), n, 4.2);
         match jetcut::engine::run_job(&job, &mut |_| {}) {
             Err(EngineError::Unstable { guard, time_us, .. }) => {
                 eprintln!("CFL {cfl}: {guard} at {time_us:.2} µs")

@@ -152,6 +152,18 @@ fn quasi_static_strengths_are_the_solids_and_the_dynamic_increase_never_falls() 
             }
         }
     }
+    // The strength cap of grady_kipp_collins lies above the unconfined path up to failure
+    // (√J2 = σ/√3 at P = σ/3), so its curve is Grady–Kipp's: checked at the largest
+    // compressive strength the curve reaches.
+    let gkc = GradyKippCollins::from_solid(&g);
+    let (qs, c) = curve(&gkc, &g, -1.0);
+    let top = qs * c.dif.iter().fold(0.0f64, |m, x| m.max(*x));
+    let cap = gkc.yield_strength(top / 3.0, 0.0).unwrap();
+    assert!(
+        cap > top / 3f64.sqrt(),
+        "cap {cap:e} below the path's √J2 {:e}",
+        top / 3f64.sqrt()
+    );
     // The rate-independent model stays at its static strength.
     let (_, c) = curve(models[0].1.as_ref(), &g, 1.0);
     assert!(c.dif.iter().all(|x| (x - 1.0).abs() < 1e-3), "{:?}", c.dif);

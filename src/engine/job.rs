@@ -56,9 +56,10 @@ pub struct Numerics {
     /// h = h_factor · Δx for each particle. Default 1.5.
     pub h_factor: f64,
     /// Courant number C in `Δt = C min(h/(c + |v|), √(h/|a|))`, in (0, 5]. Default 0.2.
-    /// Measured on the paper case: no energy growth up to 1.0, 5e-5 at 1.5, 1.2 % at 1.8; at 2,
-    /// 3 and 5 the guards stop the run (energy growth, wall crossing, time-step collapse).
-    /// Values above 1 exist for stability studies.
+    /// Measured on the paper case with rigid walls: no energy growth up to 1.0; at 1.5, 2, 3
+    /// and 5 the guards stop the run (energy growth, time-step collapse). Absorbing walls also
+    /// cap the step at k Δt ≤ 1 for their dashpots (k = ρ_b c_b Δx/m), which holds C near
+    /// 0.67 for a granite face on granite. Values above 1 exist for stability studies.
     pub cfl: f64,
     /// Fluid–solid coupling. Default `monolithic`.
     pub coupling: Coupling,

@@ -214,6 +214,16 @@ impl Scheme {
         !self.absorbing.is_empty()
     }
 
+    /// The longest step the dashpots allow [s]: the predictor–corrector damps `v̇ = −k v`
+    /// stably for `k Δt ≤ 2`; `k Δt ≤ 1` is kept (at the defaults a matched granite face sits
+    /// at ≈ 0.5, a water face on a granite half-space, Z_b/Z ≈ 8.6, would reach ≈ 2.6).
+    pub fn damping_time_step(&self) -> f64 {
+        self.absorbing
+            .iter()
+            .map(|d| 1.0 / d.normal_rate.max(d.shear_rate))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Add the absorbing walls' dashpot faces (applied after the pair loop, as an external
     /// traction on the body particles that carry them).
     pub fn with_absorbing(mut self, faces: Vec<Dashpot>) -> Scheme {
@@ -914,6 +924,8 @@ mod tests {
             [0.0, 0.0],
         );
         scheme.damage[0] = Some(Box::new(Toy));
+        // Toy is no strength model: its failed particles are left alone.
+        scheme.strength[0] = false;
         let mut parts = Particles::default();
         for k in 0..3 {
             parts.push(

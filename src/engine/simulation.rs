@@ -354,7 +354,8 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
             &props.phase,
             &derived,
             &rates,
-        );
+        )
+        .min(scheme.damping_time_step());
         tally.check_time_step(dt, t)?;
         // Predictor.
         predict(&mut half, &parts.state, &rates, 0.5 * dt, &props.phase);

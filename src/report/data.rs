@@ -263,7 +263,7 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
         .collect();
     for (v, n) in &older {
         warnings.push(format!(
-            "{n} run{} stored for this study by an older build (physics version {v}; this \
+            "{n} run{} stored for this study by another build (physics version {v}; this \
              build has {current}) {} left out: the report shows this build's physics only",
             if *n == 1 { "" } else { "s" },
             if *n == 1 { "is" } else { "are" }

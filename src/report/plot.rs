@@ -266,7 +266,8 @@ pub struct Field {
     pub value_label: String,
     pub x_mm: Vec<f64>,
     pub y_mm: Vec<f64>,
-    /// Per particle; NaN where the field does not apply (drawn grey, off the colour scale).
+    /// Per particle; NaN where the field does not apply (drawn grey, off the colour scale; only
+    /// the damage field sets it, for particles that are not of a solid body).
     pub value: Vec<f64>,
     /// Marker size [mm] per particle (its spacing).
     pub size_mm: Vec<f64>,

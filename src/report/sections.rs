@@ -429,20 +429,44 @@ fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
         models.into_iter().collect::<Vec<_>>().join("; ")
     );
     for r in &off {
+        // The same job but for its spacings: the scene except the spacings, and the rest of the
+        // configuration.
+        let same_but_spacing = |o: &Run| {
+            let strip = |run: &Run| {
+                let mut c = run.config.clone();
+                if let Some(t) = c
+                    .get_mut("scene")
+                    .and_then(|x| x.as_object_mut())
+                    .and_then(|m| m.values_mut().next())
+                    .and_then(|x| x.as_object_mut())
+                {
+                    t.remove("rock_dx_mm");
+                    t.remove("water_dx_mm");
+                }
+                c
+            };
+            strip(o) == strip(r)
+        };
         let finer: Vec<&Run> = all
             .iter()
             .filter(|o| {
-                o.done()
-                    && close(o.velocity_m_s, r.velocity_m_s.unwrap_or(f64::NAN))
-                    && (o.end_time_us - r.end_time_us).abs() < 1e-9
-                    && o.eos == r.eos
-                    && o.rock_dx_mm.unwrap_or(f64::INFINITY) < spacing(r)
+                o.done() && spacing(o) < spacing(r) && o.key != r.key && same_but_spacing(o)
             })
             .collect();
         for o in finer {
+            let moved = |m: &str| match (o.metric(m), r.metric(m)) {
+                (Some(a), Some(b)) if b != 0.0 => (a / b - 1.0).abs() > 0.05,
+                (Some(a), Some(b)) => a != b,
+                _ => false,
+            };
+            let verdict = if moved("cut_depth_mm") || moved("cut_width_mm") {
+                "not converged at the paper's spacing"
+            } else {
+                "the same within 5 %"
+            };
             text.push_str(&format!(
                 " At {} m/s the cut is {} mm deep and {} mm wide at rock spacing {} mm against {} \
-                 and {} mm at {} mm: not converged at the paper's spacing.",
+                 and {} mm at {} mm: {verdict}.",
                 fmt_num(r.velocity_m_s.unwrap_or(f64::NAN)),
                 o.metric("cut_depth_mm").map_or("–".into(), fmt_num),
                 o.metric("cut_width_mm").map_or("–".into(), fmt_num),

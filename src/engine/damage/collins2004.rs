@@ -31,7 +31,10 @@ impl Collins {
         } else {
             y0
         };
-        let damaged = (c.damaged_cohesion_pa + c.damaged_friction * p).clamp(0.0, intact);
+        // max/min, not clamp: an infinite pressure makes `intact` NaN, and clamp would panic.
+        let damaged = (c.damaged_cohesion_pa + c.damaged_friction * p)
+            .max(0.0)
+            .min(intact);
         (1.0 - d) * intact + d * damaged
     }
 }

@@ -40,7 +40,8 @@ pub struct JetOnBlock {
     /// Rock material. Default: granite.
     pub rock: SolidSpec,
     /// Wall layers under and beside the block. Default: enough to fill the kernel support.
-    /// (An absorbing wall has no particles; its layers only size its rectangle.)
+    /// (An absorbing wall has no particles; its layers only size its rectangle. 0 leaves the
+    /// block without walls: a free body, whatever `floor` and `sides` say.)
     pub wall_layers: Option<usize>,
     /// The wall under the block: `absorbing` (default: the block continues downwards as a
     /// granite half-space, Lysmer–Kuhlemeyer dashpots on its floor) or `rigid` (fixed

@@ -15,8 +15,8 @@
 //! 358, whose pair pressure carries `½ ρc (u_L − u_R)` for either sign). Measured on a granite
 //! flyer plate impact (0.125 mm): behind the unloading edge of the compressive pulse the
 //! lattice rings into tension of 13 % of the pulse amplitude with compression-only viscosity,
-//! 3.7 % with it (1 % after 5 mm of travel), and the spall tension comes out at 1.00 of the
-//! exact ρ c_p v/2 instead of 1.16.
+//! 3.7 % with it (1 % after 5 mm of travel), and the spall tension comes out at 1.01 of the
+//! exact ρ c_p v/2 instead of 1.18.
 
 use super::{Col, Contrib, Lanes, Mask, Pair, PairTerm};
 
