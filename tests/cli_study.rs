@@ -532,6 +532,10 @@ fn report_is_rebuilt_from_the_store_alone() {
         "index.md",
         "index.html",
         "runs.csv",
+        "rock_strength.csv",
+        "rock_strength_rae2020.csv",
+        "rock_strength_dif.png",
+        "rock_strength_dif.svg",
         "sweep1.csv",
         "sweep1_fit.csv",
         "sweep1_depth_width.png",
@@ -562,6 +566,14 @@ fn report_is_rebuilt_from_the_store_alone() {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png} is not a PNG");
         assert!(dir.join(png.replace(".png", ".svg")).exists());
     }
+    // The rock-strength section: the model's quasi-static DIF is 1, and it never falls.
+    let curve = csv_rows(&dir.join("rock_strength.csv"));
+    let dif = |k: usize, c: &str| curve[k][c].parse::<f64>().unwrap();
+    assert!((dif(0, "dif_compression") - 1.0).abs() < 1e-9);
+    for k in 1..curve.len() {
+        assert!(dif(k, "dif_tension") >= dif(k - 1, "dif_tension") - 1e-3);
+    }
+    assert_eq!(csv_rows(&dir.join("rock_strength_rae2020.csv")).len(), 16);
     // Each run says which failure model and which walls its result used.
     for row in csv_rows(&dir.join("runs.csv")) {
         assert_eq!(row["failure"], "grady_kipp_collins", "{row:?}");

@@ -1,42 +1,18 @@
 //! Strength against loading rate at a material point (issue 19, point 4).
 //!
-//! Unconfined uniaxial loading at an imposed strain rate ε̇: the intact stress is uniaxial,
+//! Unconfined uniaxial loading at an imposed strain rate ε̇ (`engine::damage::unconfined_strength`): the intact stress is uniaxial,
 //! σ = ±E ε̇ t along y, and the damage model integrates along it; the axial stress the damaged
 //! point carries is (1 − D) E ε̇ t (unconfined: a failed point holds nothing), and the strength
 //! is its peak. The quasi-static limit must give the solid's σt and σc within 5 %; the dynamic
 //! increase factor DIF = strength/quasi-static strength must not fall with the rate. The
 //! compressive DIF is set beside the split-Hopkinson-bar data of Rae et al. (2020) for Malsburg
-//! granite (`tests/data/rae2020_malsburg_granite_shpb.csv`) and its deviation printed; it is a
+//! granite (`src/engine/damage/rae2020_malsburg_granite_shpb.csv`) and its deviation printed; it is a
 //! comparison, not a fit (the model's parameters are the paper's granite and the defaults).
 
 use jetcut::engine::damage::{
-    DamageModel, FailureLaw, GradyKipp, GradyKippCollins, MohrCoulomb, Stress,
+    self, DamageModel, FailureLaw, GradyKipp, GradyKippCollins, MohrCoulomb,
 };
 use jetcut::engine::material::Solid;
-
-/// Peak axial stress magnitude [Pa] under uniaxial loading at `rate` [1/s] (`sign` +1 tension,
-/// −1 compression), stepping the strain by 1e-4 of `eps_scale` up to 30 × it.
-fn strength(model: &dyn DamageModel, youngs: f64, rate: f64, sign: f64, eps_scale: f64) -> f64 {
-    let d_eps = 1e-4 * eps_scale;
-    let dt = d_eps / rate;
-    let (mut d, mut peak) = (0.0f64, 0.0f64);
-    let mut history = vec![0.0; model.history_len()];
-    for n in 1..=300_000 {
-        let eps = (n as f64 - 0.5) * d_eps;
-        let s = Stress {
-            xx: 0.0,
-            yy: sign * youngs * eps,
-            xy: 0.0,
-            zz: 0.0,
-        };
-        d = model.update(&s, d, &mut history, dt);
-        peak = peak.max((1.0 - d) * youngs * eps);
-        if d >= 1.0 {
-            return peak;
-        }
-    }
-    peak
-}
 
 struct Curve {
     rates: Vec<f64>,
@@ -44,52 +20,17 @@ struct Curve {
 }
 
 impl Curve {
-    /// DIF at `rate` by linear interpolation in log rate.
     fn at(&self, rate: f64) -> f64 {
-        let x = rate.log10();
-        for k in 1..self.rates.len() {
-            let (a, b) = (self.rates[k - 1].log10(), self.rates[k].log10());
-            if x <= b {
-                let w = ((x - a) / (b - a)).clamp(0.0, 1.0);
-                return self.dif[k - 1] + w * (self.dif[k] - self.dif[k - 1]);
-            }
-        }
-        *self.dif.last().unwrap()
+        damage::at_rate(&self.rates, &self.dif, rate)
     }
 }
 
+/// The quasi-static strength (at 1e-3 1/s) and the DIF curve.
 fn curve(model: &dyn DamageModel, g: &Solid, sign: f64) -> (f64, Curve) {
     let target = if sign > 0.0 { g.tensile } else { g.compressive };
-    let scale = target / g.youngs;
-    let rates: Vec<f64> = (-3..=10).map(|k| 10f64.powf(k as f64 * 0.5)).collect();
-    let s: Vec<f64> = rates
-        .iter()
-        .map(|&r| strength(model, g.youngs, r, sign, scale))
-        .collect();
-    let quasi_static = s[0];
-    (
-        quasi_static,
-        Curve {
-            rates,
-            dif: s.iter().map(|x| x / quasi_static).collect(),
-        },
-    )
-}
-
-/// Rae et al. (2020): (strain rate [1/s], DIF) of the failed SHPB samples.
-fn rae2020() -> Vec<(f64, f64)> {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/rae2020_malsburg_granite_shpb.csv"
-    ))
-    .expect("data file");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("id"))
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[1].parse().unwrap(), f[3].parse().unwrap())
-        })
-        .collect()
+    let (rates, dif) = damage::dif_curve(model, g, sign);
+    let qs = damage::unconfined_strength(model, g.youngs, rates[0], sign, target / g.youngs);
+    (qs, Curve { rates, dif })
 }
 
 #[test]
@@ -105,7 +46,7 @@ fn quasi_static_strengths_are_the_solids_and_the_dynamic_increase_never_falls() 
             Box::new(GradyKippCollins::from_solid(&g)),
         ),
     ];
-    let data = rae2020();
+    let data = damage::rae2020_malsburg_granite();
     assert_eq!(data.len(), 16);
     for (name, model) in &models {
         for (sign, what, target) in [

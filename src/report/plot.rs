@@ -134,6 +134,10 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
             .filter(|v| *v >= lo && *v <= hi)
             .collect()
     };
+    // Many decades: one tick per decade, so that the labels do not overlap.
+    if d1 - d0 > 5 {
+        return pick(&[1.0]);
+    }
     let t = pick(&[1.0, 2.0, 5.0]);
     if t.len() >= 4 {
         return t;

@@ -193,7 +193,109 @@ pub fn all(
     eos_comparison(&mut cx, runs)?;
     table1(&mut cx, runs)?;
     stability(&mut cx, runs)?;
+    rock_strength(&mut cx, runs)?;
     representative(&mut cx, runs)?;
+    Ok(())
+}
+
+/// The failure model of the study's first target solid with one: its unconfined strength
+/// against loading rate at a material point (`engine::damage::dif_curve`), beside the
+/// split-Hopkinson-bar data of Rae et al. (2020) for granite, and the deviation.
+fn rock_strength(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
+    use crate::engine::damage;
+    use crate::engine::material::MaterialSpec;
+    let solid = runs.iter().filter(|r| r.done()).find_map(|r| {
+        let scene = r.scene_spec.as_ref()?.to_bodies().ok()?;
+        let target = scene.impact.as_ref()?.target.clone();
+        let body = scene.bodies.iter().find(|b| b.name == target)?;
+        match scene.materials.get(&body.material)?.resolve().ok()? {
+            MaterialSpec::Solid(s) => Some(s),
+            _ => None,
+        }
+    });
+    let Some(spec) = solid else {
+        return Ok(());
+    };
+    let g = Solid::from_spec(&spec);
+    let Some(model) = damage::model_for(&g) else {
+        return Ok(());
+    };
+    let name = crate::engine::scene::serde_name(&spec.failure);
+    cx.doc
+        .h(2, format!("Rock strength against loading rate (`{name}`)"));
+    let (rates, tension) = damage::dif_curve(model.as_ref(), &g, 1.0);
+    let (_, compression) = damage::dif_curve(model.as_ref(), &g, -1.0);
+    let data = damage::rae2020_malsburg_granite();
+    let dev: Vec<f64> = data
+        .iter()
+        .map(|&(r, d)| damage::at_rate(&rates, &compression, r) - d)
+        .collect();
+    let mean = dev.iter().sum::<f64>() / dev.len().max(1) as f64;
+    let rms = (dev.iter().map(|x| x * x).sum::<f64>() / dev.len().max(1) as f64).sqrt();
+    cx.doc.p(format!(
+        "The target's failure model at a material point under unconfined uniaxial loading at \
+         imposed strain rates: the dynamic increase factor (strength over the strength at \
+         1e-3 1/s: σt = {} MPa in tension, σc = {} MPa in compression) against strain rate, \
+         beside the split-Hopkinson-bar tests of Rae et al. (2020) on Malsburg granite \
+         (compression, 16 failed samples, DIF on their quasi-static 149 MPa; data: \
+         doi.org/10.5281/zenodo.3987223). The model's compressive DIF minus the data's: \
+         mean {:+.2}, RMS {:.2} (not a fit).",
+        fmt_num(g.tensile / 1e6),
+        fmt_num(g.compressive / 1e6),
+        mean,
+        rms
+    ));
+    let mut t = Table::new(
+        "rock_strength",
+        &["strain_rate_1_s", "dif_tension", "dif_compression"],
+    );
+    for k in 0..rates.len() {
+        t.rows.push(vec![
+            Cell::Num(rates[k]),
+            Cell::Num(tension[k]),
+            Cell::Num(compression[k]),
+        ]);
+    }
+    let mut d = Table::new("rock_strength_rae2020", &["strain_rate_1_s", "dif"]);
+    for &(r, v) in &data {
+        d.rows.push(vec![Cell::Num(r), Cell::Num(v)]);
+    }
+    cx.chart(
+        "rock_strength_dif",
+        &Chart {
+            title: "Dynamic increase factor against strain rate".into(),
+            x_label: "strain rate [1/s]".into(),
+            y_label: "DIF".into(),
+            series: vec![
+                Series::new(
+                    "model, tension",
+                    rates.iter().copied().zip(tension.iter().copied()).collect(),
+                    Mark::Line,
+                ),
+                Series::new(
+                    "model, compression",
+                    rates
+                        .iter()
+                        .copied()
+                        .zip(compression.iter().copied())
+                        .collect(),
+                    Mark::Line,
+                ),
+                Series::new(
+                    "Rae et al. 2020, granite, compression",
+                    data.clone(),
+                    Mark::Points,
+                ),
+            ],
+            log_x: true,
+            log_y: false,
+            legend: Legend::UpperLeft,
+        },
+        "The failure model's dynamic increase factor in unconfined tension and compression \
+         against strain rate, with Rae et al.'s (2020) granite SHPB tests.",
+    )?;
+    cx.doc.table_link(t, "Model curve");
+    cx.doc.table_link(d, "Rae et al. (2020) data");
     Ok(())
 }
 

@@ -118,6 +118,88 @@ failure_models! {
     GradyKipp(GradyKipp),
 }
 
+/// Peak axial stress magnitude [Pa] of a material point under unconfined uniaxial loading at
+/// the strain rate `rate` [1/s] (`sign` +1 tension, −1 compression): the intact stress is
+/// uniaxial, ±E ε̇ t along y, the model integrates its damage along it, and the point carries
+/// (1 − D) E ε̇ t (unconfined: failed, it holds nothing). The strain advances by 1e-4 of
+/// `eps_scale` per step, up to 30 × it.
+pub fn unconfined_strength(
+    model: &dyn DamageModel,
+    youngs: f64,
+    rate: f64,
+    sign: f64,
+    eps_scale: f64,
+) -> f64 {
+    let d_eps = 1e-4 * eps_scale;
+    let dt = d_eps / rate;
+    let (mut d, mut peak) = (0.0f64, 0.0f64);
+    let mut history = vec![0.0; model.history_len()];
+    for n in 1..=300_000 {
+        let eps = (n as f64 - 0.5) * d_eps;
+        let s = Stress {
+            xx: 0.0,
+            yy: sign * youngs * eps,
+            xy: 0.0,
+            zz: 0.0,
+        };
+        d = model.update(&s, d, &mut history, dt);
+        peak = peak.max((1.0 - d) * youngs * eps);
+        if d >= 1.0 {
+            break;
+        }
+    }
+    peak
+}
+
+/// The dynamic increase factor of a solid's model against strain rate: `(rates, DIF)` for
+/// unconfined tension (`sign` +1) or compression (−1), relative to the strength at the slowest
+/// rate, 1e-3 1/s; rates in half decades up to 1e5 1/s.
+pub fn dif_curve(model: &dyn DamageModel, solid: &Solid, sign: f64) -> (Vec<f64>, Vec<f64>) {
+    let target = if sign > 0.0 {
+        solid.tensile
+    } else {
+        solid.compressive
+    };
+    let scale = target / solid.youngs;
+    let rates: Vec<f64> = (-6..=10).map(|k| 10f64.powf(k as f64 * 0.5)).collect();
+    let s: Vec<f64> = rates
+        .iter()
+        .map(|&r| unconfined_strength(model, solid.youngs, r, sign, scale))
+        .collect();
+    let dif = s.iter().map(|x| x / s[0]).collect();
+    (rates, dif)
+}
+
+/// A curve's value at `rate`, linear in log rate between its points (clamped at its ends).
+pub fn at_rate(rates: &[f64], values: &[f64], rate: f64) -> f64 {
+    let x = rate.log10();
+    for k in 1..rates.len() {
+        let (a, b) = (rates[k - 1].log10(), rates[k].log10());
+        if x <= b {
+            let w = ((x - a) / (b - a)).clamp(0.0, 1.0);
+            return values[k - 1] + w * (values[k] - values[k - 1]);
+        }
+    }
+    values.last().copied().unwrap_or(f64::NAN)
+}
+
+/// Split-Hopkinson-bar data of Rae, Kenkmann, Padmanabha, Poelchau & Schäfer (2020) for
+/// Malsburg granite: `(strain rate [1/s], DIF)` of the 16 failed samples, DIF on their
+/// quasi-static 149.3 MPa (the CSV beside this file gives the source and the strengths).
+pub fn rae2020_malsburg_granite() -> Vec<(f64, f64)> {
+    RAE2020_CSV
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("id"))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((f.get(1)?.parse().ok()?, f.get(3)?.parse().ok()?))
+        })
+        .collect()
+}
+
+/// The data file itself (shipped with the source).
+pub const RAE2020_CSV: &str = include_str!("rae2020_malsburg_granite_shpb.csv");
+
 /// What a damaged particle carries: `p_eff = p` in compression and `(1 − D) p` in tension,
 /// `S_eff = (1 − D) S`.
 #[inline]
