@@ -12,11 +12,13 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_jetcut"))
 }
 
-/// 12 small jobs of ≈0.1–0.3 s each.
+/// 12 small jobs of ≈0.1 s each (12 µs on the coarse block: at 4 µs, without wall particles
+/// since the walls absorb, a job took ≈40 ms and the process start-up so large a part of the
+/// run that in one CI run none of the 12 kills landed inside a job).
 fn study() -> Value {
     common::coarse_study(
         "faults",
-        4.0,
+        12.0,
         json!({ "velocity_m_s": [100, 200, 300, 400, 500, 600], "eos": ["linear", "tait"] }),
     )
 }
@@ -73,8 +75,9 @@ fn kill_minus_nine_at_random_moments_then_resume() {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
-        // Kill somewhere within the first half of an uninterrupted run.
-        let delay = 20 + (seed >> 33) % (full_ms / 2).max(50);
+        // Kill somewhere within the first quarter of an uninterrupted run: each trial then
+        // finishes ~1.5 jobs, so most of the 12 trials still find work to interrupt.
+        let delay = 20 + (seed >> 33) % (full_ms / 4).max(50);
         let mut child = run_cmd(&f, &db)
             .stdout(Stdio::null())
             .stderr(Stdio::null())

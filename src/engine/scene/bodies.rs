@@ -503,6 +503,12 @@ fn absorbing_faces(
                 ),
             ));
         }
+        // A fluid particle carries no shear: its face takes the normal traction only.
+        let c_s = if props.phase[i] == Phase::Fluid {
+            0.0
+        } else {
+            c_s
+        };
         let mut face =
             |n: [f64; 2]| out.push(Dashpot::new(i, n, dx, props.mass[i], rho_b, c_p, c_s));
         // The rectangle's edge within half a spacing of the cell's edge: a lattice centred in

@@ -7,16 +7,19 @@
 //!
 //! `t = −ρ_b c_p,b (v·n) n − ρ_b c_s,b (v − (v·n) n)`,
 //!
-//! with ρ_b, c_p,b, c_s,b of the medium beyond (for a fluid, c_s = 0): so the particle's
-//! acceleration is `a = t A / m_i`. For a plane wave at normal incidence the reflection
+//! with ρ_b, c_p,b, c_s,b of the medium beyond (c_s = 0 for a fluid beyond, and on a fluid
+//! particle's face, which carries no shear): so the particle's acceleration is
+//! `a = t A / m_i`. For a plane wave at normal incidence the reflection
 //! coefficient is `(Z − Z_b)/(Z + Z_b)`, Z = ρc of the body: zero when the medium beyond is the
 //! body's own material, at every frequency. At oblique incidence the dashpots reflect part of
 //! the wave, and on the particle lattice part of the shortest waves; `tests/absorbing.rs`
 //! measures the reflection of P and S pulses.
 //!
 //! The dashpots are attached to the particles whose lattice cells face the boundary at the
-//! start (a boundary of the reference configuration, as in the finite-element method); they suit small displacements of that face. Their impulse counts with the walls'
-//! (`wall_impulse_rel`), and the energy they take out is `energy.absorbed_j_m`.
+//! start (a boundary of the reference configuration, as in the finite-element method); they
+//! suit small displacements of that face. Their impulse counts with the walls'
+//! (`wall_impulse_rel`), and the energy they take out is `energy.absorbed_j_m`. They limit
+//! the time step to `k Δt ≤ 1` ([`crate::engine::scheme::Scheme::damping_time_step`]).
 
 use crate::engine::particles::State;
 
