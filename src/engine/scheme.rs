@@ -313,7 +313,9 @@ impl Scheme {
 
     /// Damage between steps: each intact solid's model advances its damage (and its own
     /// history values, `history`, sized here on the first call) from the stress it would
-    /// carry intact, `σ = −p I + S`; a particle that fails drops its deviatoric stress.
+    /// carry intact, `σ = −p I + S`. A strength model's particles, failed ones included, then
+    /// have their deviator returned onto the yield strength (the released elastic energy
+    /// becomes heat); with any other model a particle that fails drops its deviatoric stress.
     pub fn damage_step(
         &self,
         props: &Props,
