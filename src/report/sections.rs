@@ -203,15 +203,9 @@ pub fn all(
 /// split-Hopkinson-bar data of Rae et al. (2020) for granite, and the deviation.
 fn rock_strength(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
     use crate::engine::damage;
-    use crate::engine::material::MaterialSpec;
     let solid = runs.iter().filter(|r| r.done()).find_map(|r| {
         let scene = r.scene_spec.as_ref()?.to_bodies().ok()?;
-        let target = scene.impact.as_ref()?.target.clone();
-        let body = scene.bodies.iter().find(|b| b.name == target)?;
-        match scene.materials.get(&body.material)?.resolve().ok()? {
-            MaterialSpec::Solid(s) => Some(s),
-            _ => None,
-        }
+        scene.solid_of(&scene.impact.as_ref()?.target)
     });
     let Some(spec) = solid else {
         return Ok(());
@@ -530,30 +524,25 @@ fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
         vs.join(", "),
         models.into_iter().collect::<Vec<_>>().join("; ")
     );
+    // A run's configuration without its spacings: equal for runs that differ only in them.
+    let without_spacings = |run: &Run| {
+        let mut c = run.config.clone();
+        if let Some(t) = c
+            .get_mut("scene")
+            .and_then(|x| x.as_object_mut())
+            .and_then(|m| m.values_mut().next())
+            .and_then(|x| x.as_object_mut())
+        {
+            t.remove("rock_dx_mm");
+            t.remove("water_dx_mm");
+        }
+        c
+    };
     for r in &off {
-        // The same job but for its spacings: the scene except the spacings, and the rest of the
-        // configuration.
-        let same_but_spacing = |o: &Run| {
-            let strip = |run: &Run| {
-                let mut c = run.config.clone();
-                if let Some(t) = c
-                    .get_mut("scene")
-                    .and_then(|x| x.as_object_mut())
-                    .and_then(|m| m.values_mut().next())
-                    .and_then(|x| x.as_object_mut())
-                {
-                    t.remove("rock_dx_mm");
-                    t.remove("water_dx_mm");
-                }
-                c
-            };
-            strip(o) == strip(r)
-        };
+        let same = without_spacings(r);
         let finer: Vec<&Run> = all
             .iter()
-            .filter(|o| {
-                o.done() && spacing(o) < spacing(r) && o.key != r.key && same_but_spacing(o)
-            })
+            .filter(|o| o.done() && spacing(o) < spacing(r) && without_spacings(o) == same)
             .collect();
         for o in finer {
             let moved = |m: &str| match (o.metric(m), r.metric(m)) {
@@ -1360,18 +1349,12 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
 /// The names of the run's solid bodies (the bodies whose damage a field shows), None if its
 /// scene cannot be read by this build.
 fn solid_bodies(r: &Run) -> Option<std::collections::BTreeSet<String>> {
-    use crate::engine::material::MaterialSpec;
     let scene = r.scene_spec.as_ref()?.to_bodies().ok()?;
     Some(
         scene
             .bodies
             .iter()
-            .filter(|b| {
-                matches!(
-                    scene.materials.get(&b.material).map(|m| m.resolve()),
-                    Some(Ok(MaterialSpec::Solid(_)))
-                )
-            })
+            .filter(|b| scene.solid_of(&b.name).is_some())
             .map(|b| b.name.clone())
             .collect(),
     )

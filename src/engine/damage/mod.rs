@@ -278,7 +278,7 @@ mod tests {
                     assert_eq!(d, 0.0, "rate {rate}: damage inside the static envelope");
                 }
             }
-            assert!((d - 0.5).abs() < 5e-3, "rate {rate}: D = {d}");
+            assert!((d - 0.5).abs() < 2e-3, "rate {rate}: D = {d}");
             let sigma_f = g.youngs * rate * t_half;
             assert!(sigma_f > g.tensile, "rate {rate}: {sigma_f}");
             // Unloaded to hydrostatic compression (F < 0): no further damage.

@@ -6,7 +6,7 @@ use super::{
     ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin, WallKind,
     WallSpec, MM,
 };
-use crate::engine::material::{Material, MaterialSpec};
+use crate::engine::material::{Material, MaterialSpec, SolidSpec};
 use crate::engine::neighbours::Periodic;
 use crate::engine::particles::{Particles, Phase};
 use crate::engine::terms::lysmer1969_absorbing::Dashpot;
@@ -100,6 +100,16 @@ impl Shape {
 }
 
 impl BodiesScene {
+    /// The resolved solid material of the body named `name` (None: no such body, or not a
+    /// solid).
+    pub fn solid_of(&self, name: &str) -> Option<SolidSpec> {
+        let body = self.bodies.iter().find(|b| b.name == name)?;
+        match self.materials.get(&body.material)?.resolve().ok()? {
+            MaterialSpec::Solid(s) => Some(s),
+            _ => None,
+        }
+    }
+
     /// Particles the scene will have, from areas and spacings alone (no lattice is built), so
     /// that a job too large for the machine can be refused before it allocates anything.
     pub fn particle_estimate(&self) -> f64 {
