@@ -1,7 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use jetcut::engine::job::{Job, JobResult, Numerics, OutputSpec};
+use jetcut::engine::job::{FinalState, Job, JobResult, Numerics, OutputSpec};
+use jetcut::engine::oracle::ImpactSolution;
 use jetcut::engine::scene::SceneSpec;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -103,4 +104,40 @@ pub fn run(job: &Job) -> JobResult {
 pub fn mean(values: &[f64], what: &str) -> f64 {
     assert!(!values.is_empty(), "no particles selected for {what}");
     values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// The relative errors against the exact plane impact `exact` (velocity `v`) at time `t` [s]
+/// of the particles of `f` that `keep(x_mm)` selects, in the two bands of
+/// `tests/plane_impact_oracle.rs`: water pressure over 20–70 % of the way from the exact
+/// interface to the exact shock front, rock −σyy over 20–70 % of c_p t below the interface.
+pub fn impact_bands(
+    f: &FinalState,
+    exact: &ImpactSolution,
+    v: f64,
+    t: f64,
+    keep: impl Fn(f64) -> bool,
+) -> (Vec<f64>, Vec<f64>) {
+    let y_int = -exact.interface_velocity_m_s * t * 1e3;
+    let y_shock = (exact.shock_speed_m_s - v) * t * 1e3;
+    let l_rock = exact.solid_wave_speed_m_s * t * 1e3;
+    let p = exact.pressure_pa;
+    let (mut wp, mut rs) = (Vec::new(), Vec::new());
+    for k in 0..f.x_mm.len() {
+        let y = f.y_mm[k];
+        if !keep(f.x_mm[k]) {
+            continue;
+        }
+        match f.bodies[f.body[k] as usize].as_str() {
+            "water"
+                if y > y_int + 0.2 * (y_shock - y_int) && y < y_int + 0.7 * (y_shock - y_int) =>
+            {
+                wp.push(f.pressure_pa[k] / p - 1.0)
+            }
+            "rock" if y < y_int - 0.2 * l_rock && y > y_int - 0.7 * l_rock => {
+                rs.push(-f.syy_pa[k] / p - 1.0)
+            }
+            _ => {}
+        }
+    }
+    (wp, rs)
 }

@@ -34,6 +34,7 @@ fn p_wave_arrival_time() {
         },
         spacing_mm: 0.25,
         velocity_m_s: [0.0, vy],
+        expansion_rate_1_s: None,
     };
     let v = 1.0;
     let depth_mm = 6.0;
@@ -54,6 +55,7 @@ fn p_wave_arrival_time() {
             body: "slab".into(),
             mode: ProbeMode::Point,
         }],
+        geometry: Default::default(),
     };
     let mut job = common::job(SceneSpec::Bodies(scene), Numerics::default(), 1.8);
     job.output.history_interval_us = Some(0.01);
@@ -98,6 +100,7 @@ fn disk_collision() -> BodiesScene {
         },
         spacing_mm: 0.25,
         velocity_m_s: [vx, 5.0],
+        expansion_rate_1_s: None,
     };
     BodiesScene {
         materials,
@@ -108,6 +111,7 @@ fn disk_collision() -> BodiesScene {
         time_origin: TimeOrigin::Contact,
         impact: None,
         probes: vec![],
+        geometry: Default::default(),
     }
 }
 

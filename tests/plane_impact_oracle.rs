@@ -74,25 +74,8 @@ fn errors(eos: EosKind, coupling: Coupling, v: f64, water_dx_mm: f64, rock_dx_mm
     let r = common::run(&common::job(SceneSpec::PlaneImpact(pi), numerics, T_US));
     let f = r.final_state.expect("final state");
     let t = r.run.final_time_us * 1e-6;
-    let y_int = -exact.interface_velocity_m_s * t * 1e3;
-    let y_shock = (exact.shock_speed_m_s - v) * t * 1e3;
-    let l_rock = exact.solid_wave_speed_m_s * t * 1e3;
     let p = exact.pressure_pa;
-    let (mut wp, mut rs) = (Vec::new(), Vec::new());
-    for k in 0..f.x_mm.len() {
-        let y = f.y_mm[k];
-        match f.bodies[f.body[k] as usize].as_str() {
-            "water"
-                if y > y_int + 0.2 * (y_shock - y_int) && y < y_int + 0.7 * (y_shock - y_int) =>
-            {
-                wp.push(f.pressure_pa[k] / p - 1.0)
-            }
-            "rock" if y < y_int - 0.2 * l_rock && y > y_int - 0.7 * l_rock => {
-                rs.push(-f.syy_pa[k] / p - 1.0)
-            }
-            _ => {}
-        }
-    }
+    let (wp, rs) = common::impact_bands(&f, &exact, v, t, |_| true);
     let rms = |v: &[f64], what: &str| {
         let sq: Vec<f64> = v.iter().map(|e| e * e).collect();
         common::mean(&sq, what).sqrt()

@@ -239,6 +239,7 @@ impl<'a> Monitor<'a> {
         let (props, s) = (&parts.props, &parts.state);
         let [gx, gy] = self.scheme.gravity;
         let materials = &self.scheme.materials;
+        let axisymmetric = self.scheme.is_axisymmetric();
         // [kinetic, internal, elastic, potential, px, py, Σ m|v|, moving mass] of one particle.
         let one = |i: usize| -> [f64; 8] {
             let mi = props.mass[i];
@@ -251,7 +252,8 @@ impl<'a> Monitor<'a> {
                     out[0] = 0.5 * mi * v2;
                     out[1] = mi * s.e[i];
                     out[3] = -mi * (gx * s.x[i] + gy * s.y[i]);
-                    out[4] = mi * s.vx[i];
+                    // In r–z only the axial momentum is a conserved total (Σ m v_r is not).
+                    out[4] = if axisymmetric { 0.0 } else { mi * s.vx[i] };
                     out[5] = mi * s.vy[i];
                     out[6] = mi * v2.sqrt();
                     out[7] = mi;
@@ -439,7 +441,8 @@ impl<'a> Monitor<'a> {
                         if rr >= Kernel::SUPPORT * props.h[i] {
                             continue;
                         }
-                        let wi = self.scheme.kernel.w(rr, props.h[i]) * props.mass[i] / s.rho[i];
+                        // The cell's volume as the pair terms count it (its area in r–z).
+                        let wi = self.scheme.kernel.w(rr, props.h[i]) * d.vol[i];
                         w += wi;
                         sp += wi * d.p[i];
                         sr_ += wi * s.rho[i];
@@ -483,7 +486,13 @@ impl<'a> Monitor<'a> {
         };
         if let Some(imp) = &self.scene.impact {
             let seeds: Vec<usize> = self.zone.iter().map(|&(i, _)| i).collect();
-            let c = cut(parts, imp.target, &seeds, imp.surface_y);
+            let c = cut(
+                parts,
+                imp.target,
+                &seeds,
+                imp.surface_y,
+                self.scheme.is_axisymmetric(),
+            );
             metrics.cut_depth_mm = Some(c.depth / MM);
             metrics.cut_width_mm = Some(c.width / MM);
             metrics.damaged_area_mm2 = Some(c.area / (MM * MM));
@@ -550,8 +559,9 @@ struct Cut {
 }
 
 /// Failed target particles connected to a failed particle of the impact zone, measured in
-/// the reference configuration (see [`Metrics::cut_depth_mm`]).
-fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64) -> Cut {
+/// the reference configuration (see [`Metrics::cut_depth_mm`]); in r–z (`axisymmetric`) the
+/// width is the diameter `2 max(r0 + Δx/2)`.
+fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64, axisymmetric: bool) -> Cut {
     let p = &parts.props;
     let failed: Vec<usize> = (0..p.len())
         .filter(|&i| p.body[i] as usize == target && parts.damage[i] >= 1.0)
@@ -598,7 +608,11 @@ fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64) -> Cut {
     }
     if xmin.is_finite() {
         out.depth = (surface - ymin).max(0.0);
-        out.width = xmax - xmin;
+        out.width = if axisymmetric {
+            2.0 * xmax
+        } else {
+            xmax - xmin
+        };
     }
     out
 }

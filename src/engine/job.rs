@@ -298,9 +298,11 @@ pub struct Metrics {
     /// (y0 − Δx/2) of the failed target particles connected (8-neighbour lattice connectivity,
     /// reference distance ≤ 1.5Δx) to a failed particle in the impact zone. 0 without damage.
     pub cut_depth_mm: Option<f64>,
-    /// Width of that connected failed region: max(x0 + Δx/2) − min(x0 − Δx/2).
+    /// Width of that connected failed region: max(x0 + Δx/2) − min(x0 − Δx/2); in an
+    /// axisymmetric scene its diameter, 2 max(r0 + Δx/2).
     pub cut_width_mm: Option<f64>,
-    /// Area of all failed target particles, Σ Δx² [mm²].
+    /// Area of all failed target particles, Σ Δx² [mm²] (in the r–z half-plane of an
+    /// axisymmetric scene).
     pub damaged_area_mm2: Option<f64>,
     /// Number of failed target particles.
     pub failed_particles: Option<u64>,
@@ -325,7 +327,8 @@ pub struct Metrics {
     pub peak_strain_rate_time_us: Option<f64>,
 }
 
-/// Energy budget [J per metre of depth]. Total = kinetic + internal (fluid compression and
+/// Energy budget [J per metre of depth; in an axisymmetric scene J, the whole solid of
+/// revolution, under the same `_j_m` names]. Total = kinetic + internal (fluid compression and
 /// heat, solid heat) + elastic (solid volumetric and deviatoric, wall compression) + gravity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct EnergyBudget {

@@ -75,6 +75,8 @@ pub struct Scheme {
     /// Per material index: its damage model is a strength model
     /// ([`DamageModel::yield_strength`]).
     strength: Vec<bool>,
+    /// r–z geometry ([`Scheme::with_geometry`]).
+    axisymmetric: bool,
 }
 
 impl Scheme {
@@ -206,6 +208,7 @@ impl Scheme {
             skip_quiescent: num.skip_quiescent,
             absorbing: Vec::new(),
             strength,
+            axisymmetric: false,
         }
     }
 
@@ -222,6 +225,37 @@ impl Scheme {
             .iter()
             .map(|d| 1.0 / d.normal_rate.max(d.shear_rate))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The scene's geometry. Axisymmetric (x = r ≥ 0, y = z) is SPH in cylindrical
+    /// coordinates after Petschek & Libersky (1993, J. Comput. Phys. 109, 76): a particle is a
+    /// ring of mass `m = 2π r ρ ΔA`; the pair terms sum with the planar masses `m_j/(2π r_j)`,
+    /// which makes them the derivatives in the r–z plane of the volumetric fields, and each
+    /// particle adds the hoop terms of the cylindrical operators:
+    ///
+    /// - continuity `Dρ/Dt = −ρ (∇·v)_rz − ρ v_r/r`;
+    /// - momentum `Dv_r/Dt = (∇·σ)_r,rz/ρ + (σ_rr − σ_θθ)/(ρ r)`,
+    ///   `Dv_z/Dt = (∇·σ)_z,rz/ρ + σ_rz/(ρ r)` (a fluid's hoop pressure terms cancel);
+    /// - the stress rate with the hoop strain rate `ε̇_θθ = v_r/r`, σ_θθ taking plane
+    ///   strain's σ_zz ([`hooke_jaumann`]).
+    ///
+    /// The axis is a mirror: a particle within its support of r = 0 also interacts with the
+    /// mirror images (−r_j, z_j) of its neighbours and of itself, v_r and the rz components
+    /// reversed, which completes its kernel there. The artificial viscosity acts in the r–z
+    /// plane only.
+    pub fn with_geometry(mut self, geometry: super::scene::Geometry) -> Scheme {
+        self.axisymmetric = geometry == super::scene::Geometry::Axisymmetric;
+        if self.axisymmetric {
+            self.term_names.push(
+                "geometry: axisymmetric (petschek_libersky_1993 hoop terms, mirror axis)".into(),
+            );
+        }
+        self
+    }
+
+    /// Whether the scene is axisymmetric (r–z).
+    pub fn is_axisymmetric(&self) -> bool {
+        self.axisymmetric
     }
 
     /// Add the absorbing walls' dashpot faces (applied after the pair loop, as an external
@@ -243,6 +277,19 @@ impl Scheme {
         let n = s.len();
         d.resize(n);
         let props = &parts.props;
+        if self.axisymmetric {
+            resize_zeroed(&mut d.pair_mass, n, 0.0);
+            let two_pi = 2.0 * std::f64::consts::PI;
+            d.pair_mass
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, m)| *m = props.mass[i] / (two_pi * s.x[i]));
+        }
+        let mass: &[f64] = if self.axisymmetric {
+            &d.pair_mass
+        } else {
+            &props.mass
+        };
         (
             d.p.par_iter_mut(),
             d.c.par_iter_mut(),
@@ -265,7 +312,7 @@ impl Scheme {
                     let (p, c) = m.pressure_and_sound_speed(s.rho[i], s.e[i]);
                     *dc = c;
                     *dir2 = 1.0 / (s.rho[i] * s.rho[i]);
-                    *dvol = props.mass[i] / s.rho[i];
+                    *dvol = mass[i] / s.rho[i];
                     *dih = 1.0 / props.h[i];
                     if props.phase[i] == Phase::Solid {
                         let (p_eff, keep) = damage::effective_stress(p, parts.damage[i]);
@@ -293,7 +340,7 @@ impl Scheme {
 
         if let Some(a) = &self.artificial_stress {
             let kernel = self.kernel;
-            let (sxx, syy, sxy) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy);
+            let (sxx, syy, sxy, rho) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy, &s.rho);
             (
                 d.rxx.par_iter_mut(),
                 d.ryy.par_iter_mut(),
@@ -304,7 +351,7 @@ impl Scheme {
                 .enumerate()
                 .for_each(|(i, (rxx, ryy, rxy, iw))| {
                     if props.phase[i] == Phase::Solid {
-                        (*rxx, *ryy, *rxy) = a.tensor(sxx[i], syy[i], sxy[i], s.rho[i]);
+                        (*rxx, *ryy, *rxy) = a.tensor(sxx[i], syy[i], sxy[i], rho[i]);
                         *iw = 1.0 / kernel.w(props.spacing[i], props.h[i]);
                     }
                 });
@@ -478,6 +525,12 @@ impl Scheme {
         };
         let [gx, gy] = self.gravity;
         let periodic = grid.is_periodic();
+        // Within this of the axis a particle's support holds mirror images.
+        let near_axis = if self.axisymmetric {
+            2.0 * props.h.iter().fold(0.0f64, |m, &h| m.max(h))
+        } else {
+            f64::NEG_INFINITY
+        };
         let vector = self.vector_lanes && super::lanes::avx2_available();
         let (pairs, skipped) = (
             out.drho.par_iter_mut(),
@@ -497,8 +550,30 @@ impl Scheme {
             .map_init(
                 Within::default,
                 |buf, (i, (drho, ax, ay, de, ds, strain, wall_ax, wall_ay))| {
-                    let (acc, pairs, skipped) =
+                    let (mut acc, mut pairs, skipped) =
                         self.pair_loop_any(&fields, grid, &filter, buf, i, periodic, vector);
+                    // r–z: the hoop parts of the cylindrical operators (`with_geometry`).
+                    let mut e_tt = 0.0;
+                    if self.axisymmetric {
+                        if s.x[i] < near_axis {
+                            // The images of i's neighbours are among its ordinary candidates:
+                            // |x_j − x_i| ≤ x_i + x_j.
+                            let (m, n, _) =
+                                self.pair_loop(&fields, grid, &filter, buf, i, |a, b| a + b, true);
+                            acc.add(&m);
+                            pairs += n;
+                        }
+                        if props.phase[i] != Phase::Wall {
+                            let (r, rho) = (s.x[i], s.rho[i]);
+                            e_tt = s.vx[i] / r;
+                            acc.drho -= rho * e_tt;
+                            if props.phase[i] == Phase::Solid {
+                                let s_tt = -d.p[i] + d.keep[i] * s.szz[i];
+                                acc.ax += (d.sigma_xx[i] - s_tt) / (rho * r);
+                                acc.ay += d.sigma_xy[i] / (rho * r);
+                            }
+                        }
+                    }
                     *drho = acc.drho;
                     [*wall_ax, *wall_ay] = if props.phase[i] == Phase::Wall {
                         [0.0, 0.0]
@@ -521,14 +596,14 @@ impl Scheme {
                             *ax = acc.ax + gx;
                             *ay = acc.ay + gy;
                             *de = acc.heat;
-                            *strain = hooke_jaumann::effective_strain_rate(&acc.l);
+                            *strain = hooke_jaumann::effective_strain_rate(&acc.l, e_tt);
                             let k = props.material[i] as usize;
                             *ds = match (
                                 &self.materials[k],
                                 parts.damage[i] < 1.0 || self.strength[k],
                             ) {
                                 (Material::Solid(m), true) => hooke_jaumann::stress_rate(
-                                    m.shear, &acc.l, s.sxx[i], s.sxy[i], s.syy[i],
+                                    m.shear, &acc.l, e_tt, s.sxx[i], s.sxy[i], s.syy[i],
                                 ),
                                 // A failed particle carries no deviatoric stress: skip its stress
                                 // work.
@@ -572,9 +647,9 @@ impl Scheme {
         }
         let _ = vector;
         if periodic {
-            self.pair_loop(f, grid, filter, buf, i, |a, b| grid.dx(a, b))
+            self.pair_loop(f, grid, filter, buf, i, |a, b| grid.dx(a, b), false)
         } else {
-            self.pair_loop(f, grid, filter, buf, i, |a, b| a - b)
+            self.pair_loop(f, grid, filter, buf, i, |a, b| a - b, false)
         }
     }
 
@@ -643,7 +718,7 @@ impl Scheme {
         acc: &mut Acc,
         count: &mut (u64, u64),
     ) {
-        self.eval_within::<super::lanes::F64x4>(f, filter, quiet_i, i, buf, nb, acc, count);
+        self.eval_within::<super::lanes::F64x4>(f, filter, quiet_i, i, buf, nb, acc, count, false);
     }
 
     /// All pair terms acting on particle i, summed in the cell list's fixed neighbour order;
@@ -657,7 +732,9 @@ impl Scheme {
     ///
     /// `dx_of(x_i, x_j)` is the x separation: the caller passes the periodic or the open one,
     /// so the distance test is compiled apart for each (4–6 % faster than checking per
-    /// candidate, best of 6).
+    /// candidate, best of 6). With `mirror` (axisymmetric scenes) the neighbours are the
+    /// mirror images across x = 0 of the candidates, i's own included, `dx_of = x_i + x_j`,
+    /// and no pair is skipped as quiescent (an image moves against its particle).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn pair_loop(
@@ -668,12 +745,13 @@ impl Scheme {
         buf: &mut Within,
         i: usize,
         dx_of: impl Fn(f64, f64) -> f64,
+        mirror: bool,
     ) -> (Acc, u64, u64) {
         let (s, props) = (f.state(), f.props());
         let mut acc = Acc::default();
         let mut count = (0u64, 0u64);
         let (xi, yi, hi) = (s.x[i], s.y[i], props.h[i]);
-        let quiet_i = filter.quiet(i);
+        let quiet_i = !mirror && filter.quiet(i);
         let mut nb = 0usize;
         for run in grid.candidate_runs(i, &s.x, &s.y) {
             for &j in run.j {
@@ -691,14 +769,16 @@ impl Scheme {
                 buf.j[nb] = j;
                 buf.dx[nb] = dx;
                 buf.dy[nb] = dy;
-                nb += ((r2 < rs * rs) & (j as usize != i)) as usize;
+                nb += ((r2 < rs * rs) & (mirror || j as usize != i)) as usize;
                 if nb == CHUNK {
-                    self.eval_within::<f64>(f, filter, quiet_i, i, buf, nb, &mut acc, &mut count);
+                    self.eval_within::<f64>(
+                        f, filter, quiet_i, i, buf, nb, &mut acc, &mut count, mirror,
+                    );
                     nb = 0;
                 }
             }
         }
-        self.eval_within::<f64>(f, filter, quiet_i, i, buf, nb, &mut acc, &mut count);
+        self.eval_within::<f64>(f, filter, quiet_i, i, buf, nb, &mut acc, &mut count, mirror);
         (acc, count.0, count.1)
     }
 
@@ -721,6 +801,7 @@ impl Scheme {
         mut nb: usize,
         acc: &mut Acc,
         count: &mut (u64, u64),
+        mirror: bool,
     ) {
         let (s, props) = (f.state(), f.props());
         let pi = props.phase[i].index();
@@ -793,6 +874,7 @@ impl Scheme {
                         wall,
                         acc,
                         n,
+                        mirror,
                     );
                     k += n;
                     continue;
@@ -804,7 +886,18 @@ impl Scheme {
                 let (phase_j, mat_j) = unsafe { (at(&props.phase, j), at(&props.material, j)) };
                 let same = mat_j == mat_i;
                 let wall = phase_j == Phase::Wall;
-                self.eval_pairs::<f64>(f, &row[phase_j.index()], i, buf, k, same, wall, acc, 1);
+                self.eval_pairs::<f64>(
+                    f,
+                    &row[phase_j.index()],
+                    i,
+                    buf,
+                    k,
+                    same,
+                    wall,
+                    acc,
+                    1,
+                    mirror,
+                );
             }
             k += n;
         }
@@ -826,12 +919,13 @@ impl Scheme {
         from_wall: bool,
         acc: &mut Acc,
         n: usize,
+        mirror: bool,
     ) {
         let j = L::load_idx(&buf.j, k);
         let (dx, dy) = (L::load(&buf.dx, k), L::load(&buf.dy, k));
         // SAFETY: i < n, and the buffer holds neighbour indices from the cell grid, which was
         // built over the same n particles (asserted in `rates`): all below f.len().
-        let pair = unsafe { Pair::new(f, i, j, dx, dy, same_material) };
+        let pair = unsafe { Pair::new(f, i, j, dx, dy, same_material, mirror) };
         let mut c = Contrib::empty();
         set.eval(&pair, &mut c);
         c.add_to(acc, n);

@@ -222,7 +222,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         present[p.index()] = true;
     }
     let scheme = Scheme::assemble(&scene.materials, present, num, scene.gravity)
-        .with_absorbing(scene.absorbing.clone());
+        .with_absorbing(scene.absorbing.clone())
+        .with_geometry(scene.geometry);
+    let axisymmetric = scheme.is_axisymmetric();
     let with_contact = num.contact == ContactMode::Surface && contact::needed(props);
     // Contact states at the positions of the rates being evaluated, and the touch latch.
     let (mut cstate, mut touch, mut latched) = (Vec::new(), Vec::new(), Vec::new());
@@ -359,6 +361,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         tally.check_time_step(dt, t)?;
         // Predictor.
         predict(&mut half, &parts.state, &rates, 0.5 * dt, &props.phase);
+        if axisymmetric {
+            reflect_at_axis(&mut half, &props.spacing);
+        }
         grid.build(&half.x, &half.y, &props.h, Kernel::SUPPORT, scene.periodic)
             .map_err(|e| grid_err(e, t))?;
         if with_contact {
@@ -377,6 +382,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         tally.skipped += rates.pairs_skipped;
         // Corrector.
         correct(&mut parts.state, &rates, dt, &props.phase, &half);
+        if axisymmetric {
+            reflect_at_axis(&mut parts.state, &props.spacing);
+        }
         monitor.add_wall_impulse(props, &rates, dt);
         t += dt;
         tally.steps += 1;
@@ -399,6 +407,17 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     tally.fill(run, &props.phase, (tc, t), (wall, setup));
     run.terms = scheme.term_names.clone();
     Ok(result)
+}
+
+/// r–z: a particle that a step carried across the axis comes back as its mirror image
+/// (x → −x, v_r → −v_r), and none sits on it (r ≥ 10⁻⁶ Δx): no particle has r ≤ 0.
+fn reflect_at_axis(s: &mut State, spacing: &[f64]) {
+    for i in 0..s.len() {
+        if s.x[i] <= 0.0 {
+            s.x[i] = (-s.x[i]).max(1e-6 * spacing[i]);
+            s.vx[i] = s.vx[i].abs();
+        }
+    }
 }
 
 /// Where t = 0 is: the watch of body pairs that do not touch at the start, and the time of

@@ -2,9 +2,9 @@
 //! and the lattice build every template ends in.
 
 use super::{
-    err, finite, positive, serde_name, validate_material, BodyInfo, BodySpec, BuiltScene, Impact,
-    ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin, WallKind,
-    WallSpec, MM,
+    err, finite, positive, serde_name, validate_material, BodyInfo, BodySpec, BuiltScene, Geometry,
+    Impact, ImpactSpec, Probe, ProbeMode, ProbeSpec, SceneColumns, Shape, Template, TimeOrigin,
+    WallKind, WallSpec, MM,
 };
 use crate::engine::material::{Material, MaterialSpec, SolidSpec};
 use crate::engine::neighbours::Periodic;
@@ -34,6 +34,10 @@ pub struct BodiesScene {
     pub impact: Option<ImpactSpec>,
     #[serde(default)]
     pub probes: Vec<ProbeSpec>,
+    /// `plane` (default) or `axisymmetric` (x is the radius, y the axis; every body and wall
+    /// at x ≥ 0).
+    #[serde(default, skip_serializing_if = "Geometry::is_plane")]
+    pub geometry: Geometry,
 }
 
 impl Template for BodiesScene {
@@ -78,6 +82,16 @@ impl Template for BodiesScene {
 
 /// Lattice points of a shape (SI).
 impl Shape {
+    /// The centre [mm]: a rectangle's midpoint, a disk's or annulus's centre.
+    pub fn centre_mm(&self) -> [f64; 2] {
+        match *self {
+            Shape::Rectangle { x_mm, y_mm } => {
+                [0.5 * (x_mm[0] + x_mm[1]), 0.5 * (y_mm[0] + y_mm[1])]
+            }
+            Shape::Disk { center_mm, .. } | Shape::Annulus { center_mm, .. } => center_mm,
+        }
+    }
+
     /// Area [mm²] (0 for a malformed shape; validation reports those).
     pub fn area_mm2(&self) -> f64 {
         let a = match *self {
@@ -132,8 +146,14 @@ impl BodiesScene {
     }
 }
 
-fn lattice(shape: &Shape, dx: f64) -> Vec<[f64; 2]> {
+fn lattice(shape: &Shape, dx: f64, geometry: Geometry) -> Vec<[f64; 2]> {
     let mut pts = Vec::new();
+    if geometry == Geometry::Axisymmetric {
+        if let Shape::Disk { .. } | Shape::Annulus { .. } = shape {
+            ring_axisymmetric(&mut pts, shape, dx);
+            return pts;
+        }
+    }
     match *shape {
         Shape::Rectangle { x_mm, y_mm } => {
             let (x0, x1, y0, y1) = (x_mm[0] * MM, x_mm[1] * MM, y_mm[0] * MM, y_mm[1] * MM);
@@ -181,6 +201,36 @@ fn ring(pts: &mut Vec<[f64; 2]>, c: [f64; 2], r_in: f64, r_out: f64, dx: f64) {
     }
 }
 
+/// A disk or annulus in the r–z plane (a sphere, a torus or a spherical shell): lattice columns
+/// at r = (i + ½)Δx from the axis, so that no particle sits on it, rows through the centre.
+fn ring_axisymmetric(pts: &mut Vec<[f64; 2]>, shape: &Shape, dx: f64) {
+    let (c, r_in, r_out) = match *shape {
+        Shape::Disk {
+            center_mm,
+            radius_mm,
+        } => (center_mm, -1.0, radius_mm * MM),
+        Shape::Annulus {
+            center_mm,
+            inner_radius_mm,
+            outer_radius_mm,
+        } => (center_mm, inner_radius_mm * MM, outer_radius_mm * MM),
+        Shape::Rectangle { .. } => return,
+    };
+    let (cx, cy) = (c[0] * MM, c[1] * MM);
+    let n = (r_out / dx).ceil() as i64 + 1;
+    let i0 = ((cx - r_out) / dx).floor().max(0.0) as i64;
+    let i1 = ((cx + r_out) / dx).ceil() as i64;
+    for j in -n..=n {
+        for i in i0..=i1 {
+            let (x, y) = ((i as f64 + 0.5) * dx, cy + j as f64 * dx);
+            let r = (x - cx).hypot(y - cy);
+            if r >= r_in && r < r_out {
+                pts.push([x, y]);
+            }
+        }
+    }
+}
+
 impl BodiesScene {
     /// Validate and build particles. `h_factor` gives h = h_factor · Δx per particle.
     pub fn build(&self, prefix: &str, h_factor: f64) -> Result<BuiltScene, InputError> {
@@ -210,6 +260,10 @@ impl BodiesScene {
                 "a scene needs at least one body",
             ));
         }
+        let axisymmetric = self.geometry == Geometry::Axisymmetric;
+        if axisymmetric {
+            self.check_axisymmetric(prefix)?;
+        }
         let mut particles = Particles::default();
         let mut bodies: Vec<BodyInfo> = Vec::new();
         let mut add = |name: &str,
@@ -219,6 +273,7 @@ impl BodiesScene {
                        pts: Vec<[f64; 2]>,
                        dx: f64,
                        v: [f64; 2],
+                       expansion: Option<([f64; 2], f64)>,
                        bodies: &mut Vec<BodyInfo>|
          -> Result<(), InputError> {
             if bodies.iter().any(|b| b.name == name) {
@@ -238,7 +293,12 @@ impl BodiesScene {
             }
             let rho0 = materials[material].rho0();
             let b = bodies.len() as u16;
+            let first = particles.len();
             for p in &pts {
+                let v = match expansion {
+                    Some((c, rate)) => [v[0] + rate * (p[0] - c[0]), v[1] + rate * (p[1] - c[1])],
+                    None => v,
+                };
                 particles.push(
                     p[0],
                     p[1],
@@ -250,6 +310,12 @@ impl BodiesScene {
                     material as u16,
                     b,
                 );
+            }
+            if axisymmetric {
+                // A particle is the ring its cell sweeps about the axis: m = 2π r ρ0 Δx².
+                for k in first..particles.len() {
+                    particles.props.mass[k] *= 2.0 * std::f64::consts::PI * particles.state.x[k];
+                }
             }
             bodies.push(BodyInfo {
                 name: name.to_string(),
@@ -272,14 +338,24 @@ impl BodiesScene {
                 Material::Solid(_) => Phase::Solid,
             };
             let v = [b.velocity_m_s[0], b.velocity_m_s[1]];
+            let expansion = match b.expansion_rate_1_s {
+                Some(rate) => {
+                    finite(&format!("{f}.expansion_rate_1_s"), rate)?;
+                    let c = b.shape.centre_mm();
+                    let cx = if axisymmetric { 0.0 } else { c[0] * MM };
+                    Some(([cx, c[1] * MM], rate))
+                }
+                None => None,
+            };
             add(
                 &b.name,
                 f,
                 phase,
                 m,
-                lattice(&b.shape, b.spacing_mm * MM),
+                lattice(&b.shape, b.spacing_mm * MM, self.geometry),
                 b.spacing_mm * MM,
                 v,
+                expansion,
                 &mut bodies,
             )?;
         }
@@ -303,9 +379,10 @@ impl BodiesScene {
                 f,
                 Phase::Wall,
                 m,
-                lattice(&shape, w.spacing_mm * MM),
+                lattice(&shape, w.spacing_mm * MM, self.geometry),
                 w.spacing_mm * MM,
                 [0.0, 0.0],
+                None,
                 &mut bodies,
             )?;
         }
@@ -320,7 +397,15 @@ impl BodiesScene {
                     format!("duplicate body name `{}`", w.name),
                 ));
             }
-            absorbing_faces(&f, w, &materials[m], &particles, &bodies, &mut absorbing)?;
+            absorbing_faces(
+                &f,
+                w,
+                &materials[m],
+                &particles,
+                &bodies,
+                self.geometry,
+                &mut absorbing,
+            )?;
         }
         let periodic = self.periodic(prefix, &particles)?;
         let gravity = self.gravity(prefix)?;
@@ -337,7 +422,60 @@ impl BodiesScene {
             impact,
             probes,
             absorbing,
+            geometry: self.geometry,
         })
+    }
+
+    /// An axisymmetric scene lives at r = x ≥ 0 and is not periodic in r.
+    fn check_axisymmetric(&self, prefix: &str) -> Result<(), InputError> {
+        if self.periodic_x_mm.is_some() {
+            return Err(err(
+                format!("{prefix}.periodic_x_mm"),
+                "an axisymmetric scene cannot be periodic in x (x is the radius)",
+            ));
+        }
+        let left = |s: &Shape| match *s {
+            Shape::Rectangle { x_mm, .. } => x_mm[0],
+            Shape::Disk {
+                center_mm,
+                radius_mm,
+            } => center_mm[0] - radius_mm,
+            Shape::Annulus {
+                center_mm,
+                outer_radius_mm,
+                ..
+            } => center_mm[0] - outer_radius_mm,
+        };
+        for (k, b) in self.bodies.iter().enumerate() {
+            let x = left(&b.shape);
+            let disk_on_axis = match b.shape {
+                Shape::Disk { center_mm, .. } | Shape::Annulus { center_mm, .. } => {
+                    center_mm[0] == 0.0
+                }
+                Shape::Rectangle { .. } => false,
+            };
+            if x < 0.0 && !disk_on_axis {
+                return Err(err(
+                    format!("{prefix}.bodies[{k}].shape"),
+                    format!(
+                        "reaches x = {x} mm: in an axisymmetric scene x is the radius, so a                          body lies at x ≥ 0 (a disk or annulus centred on the axis, x = 0, is                          a sphere or shell)"
+                    ),
+                ));
+            }
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            if w.x_mm[0] < 0.0 {
+                return Err(err(
+                    format!("{prefix}.walls[{k}].x_mm"),
+                    format!(
+                        "starts at x = {} mm: in an axisymmetric scene walls lie at x ≥ 0 (the \
+                         axis needs none)",
+                        w.x_mm[0]
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The periodic x-range, checked against the particles and the kernel support.
@@ -479,6 +617,7 @@ fn absorbing_faces(
     material: &Material,
     particles: &Particles,
     bodies: &[BodyInfo],
+    geometry: Geometry,
     out: &mut Vec<Dashpot>,
 ) -> Result<(), InputError> {
     let (rx, ry) = (
@@ -519,8 +658,12 @@ fn absorbing_faces(
         } else {
             c_s
         };
-        let mut face =
-            |n: [f64; 2]| out.push(Dashpot::new(i, n, dx, props.mass[i], rho_b, c_p, c_s));
+        // Per radian of ring in r–z: the face's area and the particle's mass both carry 2πr.
+        let mass = match geometry {
+            Geometry::Plane => props.mass[i],
+            Geometry::Axisymmetric => props.mass[i] / (2.0 * std::f64::consts::PI * s.x[i]),
+        };
+        let mut face = |n: [f64; 2]| out.push(Dashpot::new(i, n, dx, mass, rho_b, c_p, c_s));
         // The rectangle's edge within half a spacing of the cell's edge: a lattice centred in
         // its body's rectangle ends up to half a spacing short of it.
         let near = |gap: f64| (-tol..0.5 * dx + tol).contains(&gap);

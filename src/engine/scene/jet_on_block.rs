@@ -6,8 +6,8 @@
 
 use super::{
     err, finite, fits, flight_s, positive, validate_fluid, validate_solid, AxisFields, BodiesScene,
-    BodySpec, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape, Template,
-    TimeOrigin, WallKind, WallSpec,
+    BodySpec, Geometry, ImpactSpec, ProbeMode, ProbeSpec, References, SceneColumns, Shape,
+    Template, TimeOrigin, WallKind, WallSpec,
 };
 use crate::engine::material::{FluidSpec, MaterialSpec, SolidSpec};
 use crate::engine::InputError;
@@ -49,6 +49,11 @@ pub struct JetOnBlock {
     pub floor: WallKind,
     /// The walls beside the block: `absorbing` (default) or `rigid`, as `floor`.
     pub sides: WallKind,
+    /// `plane` (default: a slot jet `jet_width_mm` wide on a prism) or `axisymmetric` (a
+    /// round jet of diameter `jet_width_mm` on a cylinder of diameter `block_width_mm`; x is
+    /// the radius, the axis at x = 0).
+    #[serde(skip_serializing_if = "Geometry::is_plane")]
+    pub geometry: Geometry,
 }
 
 impl Default for JetOnBlock {
@@ -67,6 +72,7 @@ impl Default for JetOnBlock {
             wall_layers: None,
             floor: WallKind::Absorbing,
             sides: WallKind::Absorbing,
+            geometry: Geometry::Plane,
         }
     }
 }
@@ -122,23 +128,28 @@ impl Template for JetOnBlock {
             "granite".to_string(),
             MaterialSpec::Solid(self.rock.clone()),
         );
+        // r–z: the axis is x = 0, the bodies and walls lie at x ≥ 0.
+        let axi = self.geometry == Geometry::Axisymmetric;
+        let left = |x: f64| if axi { 0.0 } else { -x };
         let mut walls = vec![WallSpec {
             name: "floor".into(),
             material: "granite".into(),
-            x_mm: [-w / 2.0 - lw, w / 2.0 + lw],
+            x_mm: [left(w / 2.0 + lw), w / 2.0 + lw],
             y_mm: [-d - lw, -d],
             spacing_mm: dx,
             kind: self.floor,
         }];
         if layers > 0 {
-            walls.push(WallSpec {
-                name: "left_wall".into(),
-                material: "granite".into(),
-                x_mm: [-w / 2.0 - lw, -w / 2.0],
-                y_mm: [-d, 0.0],
-                spacing_mm: dx,
-                kind: self.sides,
-            });
+            if !axi {
+                walls.push(WallSpec {
+                    name: "left_wall".into(),
+                    material: "granite".into(),
+                    x_mm: [-w / 2.0 - lw, -w / 2.0],
+                    y_mm: [-d, 0.0],
+                    spacing_mm: dx,
+                    kind: self.sides,
+                });
+            }
             walls.push(WallSpec {
                 name: "right_wall".into(),
                 material: "granite".into(),
@@ -158,21 +169,23 @@ impl Template for JetOnBlock {
                     name: "jet".into(),
                     material: "water".into(),
                     shape: Shape::Rectangle {
-                        x_mm: [-jw / 2.0, jw / 2.0],
+                        x_mm: [left(jw / 2.0), jw / 2.0],
                         y_mm: [s, s + self.jet_length_mm],
                     },
                     spacing_mm: self.water_dx_mm,
                     velocity_m_s: [0.0, -self.jet_velocity_m_s],
+                    expansion_rate_1_s: None,
                 },
                 BodySpec {
                     name: "rock".into(),
                     material: "granite".into(),
                     shape: Shape::Rectangle {
-                        x_mm: [-w / 2.0, w / 2.0],
+                        x_mm: [left(w / 2.0), w / 2.0],
                         y_mm: [-d, 0.0],
                     },
                     spacing_mm: dx,
                     velocity_m_s: [0.0, 0.0],
+                    expansion_rate_1_s: None,
                 },
             ],
             walls,
@@ -200,6 +213,7 @@ impl Template for JetOnBlock {
                     mode: ProbeMode::Particle,
                 },
             ],
+            geometry: self.geometry,
         })
     }
 

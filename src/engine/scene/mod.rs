@@ -208,6 +208,11 @@ pub struct BodySpec {
     /// Initial velocity [m/s]. Default [0, 0].
     #[serde(default)]
     pub velocity_m_s: [f64; 2],
+    /// Initial uniform expansion ε̇ [1/s] on top of `velocity_m_s`: a particle at x starts
+    /// with `v + ε̇ (x − c)`, c the shape's centre (in an axisymmetric scene the point of the
+    /// axis at the centre's height), so that the body starts to breathe. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expansion_rate_1_s: Option<f64>,
 }
 
 /// A wall: a rectangle where the scene's bodies end against something.
@@ -246,6 +251,25 @@ pub enum WallKind {
 impl WallKind {
     pub fn is_rigid(&self) -> bool {
         *self == WallKind::Rigid
+    }
+}
+
+/// The scene's geometry: what the 2D plane of x and y stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Geometry {
+    /// Plane strain: every body is a prism of unit depth along z (the "2 mm jet" is a slot).
+    #[default]
+    Plane,
+    /// Axisymmetric (r–z): x is the radius r ≥ 0 and y the axis z, every body is a solid of
+    /// revolution about x = 0 (a round jet, a cylinder, a sphere). Petschek & Libersky (1993)
+    /// SPH in cylindrical coordinates, see [`crate::engine::scheme`].
+    Axisymmetric,
+}
+
+impl Geometry {
+    pub fn is_plane(&self) -> bool {
+        *self == Geometry::Plane
     }
 }
 
@@ -346,6 +370,7 @@ pub struct BuiltScene {
     pub probes: Vec<Probe>,
     /// Dashpot faces of the absorbing walls, in wall order, then particle order.
     pub absorbing: Vec<Dashpot>,
+    pub geometry: Geometry,
 }
 
 fn err(field: impl Into<String>, msg: impl Into<String>) -> InputError {

@@ -109,6 +109,7 @@ impl Template for PlaneImpact {
                     },
                     spacing_mm: self.water_dx_mm,
                     velocity_m_s: [0.0, -self.velocity_m_s],
+                    expansion_rate_1_s: None,
                 },
                 BodySpec {
                     name: "rock".into(),
@@ -119,6 +120,7 @@ impl Template for PlaneImpact {
                     },
                     spacing_mm: self.rock_dx_mm,
                     velocity_m_s: [0.0, 0.0],
+                    expansion_rate_1_s: None,
                 },
             ],
             walls: vec![],
@@ -146,6 +148,7 @@ impl Template for PlaneImpact {
                     mode: ProbeMode::Point,
                 },
             ],
+            geometry: Default::default(),
         })
     }
 

@@ -54,7 +54,7 @@ impl PairTerm for InterfaceStress {
 /// The ghost stress σ̃ of every fluid particle (eqs. 14–16, see the module docs) into
 /// `d.gxx, d.gyy, d.gxy`, from the solids within its kernel support (`grid` built for `s`).
 pub fn ghost_stresses(props: &Props, s: &State, grid: &CellGrid, kernel: Kernel, d: &mut Derived) {
-    let (sxx, syy, sxy, p) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy, &d.p);
+    let (sxx, syy, sxy, p, vol) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy, &d.p, &d.vol);
     let ghosts: Vec<(f64, f64, f64)> = (0..s.len())
         .into_par_iter()
         .map(|b| {
@@ -74,7 +74,8 @@ pub fn ghost_stresses(props: &Props, s: &State, grid: &CellGrid, kernel: Kernel,
                 if r2 >= rs * rs {
                     return;
                 }
-                let wv = kernel.w(r2.sqrt(), h) * props.mass[c] / s.rho[c];
+                // The cell's volume (planar in r–z, as the pair terms count it).
+                let wv = kernel.w(r2.sqrt(), h) * vol[c];
                 nxx += wv * sxx[c];
                 nyy += wv * syy[c];
                 nxy += wv * sxy[c];

@@ -46,6 +46,11 @@ pub struct Derived {
     pub tyy: Vec<f64>,
     pub txy: Vec<f64>,
     pub vol: Vec<f64>,
+    /// Axisymmetric scenes only (empty in plane ones): the planar mass `m/(2π r)` of each
+    /// particle, ρ times its cell's area in the r–z plane, which the pair terms use in place
+    /// of m, so that their sums are derivatives in that plane (Petschek & Libersky 1993; see
+    /// [`crate::engine::scheme::Scheme::with_geometry`]); `vol` is then the cell's area.
+    pub pair_mass: Vec<f64>,
     /// `1/h` and, with artificial stress, `1/W(Δp, h)` of the particle's own spacing.
     pub inv_h: Vec<f64>,
     pub inv_w_dp: Vec<f64>,
@@ -127,12 +132,22 @@ pub enum Col {
     InvWDp,
 }
 
+impl Col {
+    /// An xy component: it changes sign in the mirror image across x = 0.
+    #[inline(always)]
+    pub const fn is_shear(self) -> bool {
+        matches!(self, Col::SigmaXy | Col::Rxy | Col::Gxy | Col::Txy)
+    }
+}
+
 /// Read-only view of everything a pair term may need; every per-particle array in it holds
 /// exactly [`Fields::len`] values (checked once, when the view is made).
 pub struct Fields<'a> {
     s: &'a State,
     props: &'a Props,
     d: &'a Derived,
+    /// The masses the pair terms use: `props.mass`, or `d.pair_mass` where it is filled.
+    mass: &'a [f64],
     kernel: Kernel,
     n: usize,
 }
@@ -176,10 +191,21 @@ impl<'a> Fields<'a> {
             lens.iter().all(|&l| l == n),
             "per-particle arrays of unequal length: {lens:?} for {n} particles"
         );
+        let mass = if d.pair_mass.is_empty() {
+            &props.mass
+        } else {
+            assert_eq!(
+                d.pair_mass.len(),
+                n,
+                "planar masses of another particle count"
+            );
+            &d.pair_mass
+        };
         Fields {
             s,
             props,
             d,
+            mass,
             kernel,
             n,
         }
@@ -270,12 +296,16 @@ pub struct Pair<'f, L: Lanes> {
     pub hj: L,
     /// Whether j is of i's material.
     pub same_material: L::Mask,
+    /// The neighbours are the mirror images of the j across the axis x = 0 (axisymmetric
+    /// scenes): at (−x_j, y_j), with vx, and every xy component, of the opposite sign.
+    mirror: bool,
 }
 
 impl<'f, L: Lanes> Pair<'f, L> {
     /// The pairs of particle `i` with the neighbours `j` (one per lane) at separation
     /// `(dx, dy) = x_i − x_j`: `h = (h_i + h_j)/2`, `r = √(dx² + dy²)` (r² as the distance
-    /// test computed it), `∇_i W_ij = (∂W/∂r)/r · (dx, dy)`, `v_i − v_j`, `m_j`, `h_j`.
+    /// test computed it), `∇_i W_ij = (∂W/∂r)/r · (dx, dy)`, `v_i − v_j`, `m_j`, `h_j`. With
+    /// `mirror`, j stands for its image across x = 0 and `(dx, dy)` is the separation from it.
     ///
     /// # Safety
     /// `i < f.len()`, and every lane's index in `j` is below `f.len()`.
@@ -287,6 +317,7 @@ impl<'f, L: Lanes> Pair<'f, L> {
         dx: L,
         dy: L,
         same_material: L::Mask,
+        mirror: bool,
     ) -> Self {
         let (s, props, d) = (f.s, f.props, f.d);
         // SAFETY: i and every index of j are below f.len(), the arrays' length.
@@ -313,13 +344,20 @@ impl<'f, L: Lanes> Pair<'f, L> {
             gx: g * dx,
             gy: g * dy,
             // SAFETY: as above.
-            vx: unsafe { L::splat(at(&s.vx, i)) - L::gather(&s.vx, j) },
+            vx: unsafe {
+                if mirror {
+                    L::splat(at(&s.vx, i)) + L::gather(&s.vx, j)
+                } else {
+                    L::splat(at(&s.vx, i)) - L::gather(&s.vx, j)
+                }
+            },
             // SAFETY: as above.
             vy: unsafe { L::splat(at(&s.vy, i)) - L::gather(&s.vy, j) },
-            // SAFETY: as above.
-            mj: unsafe { L::gather(&props.mass, j) },
+            // SAFETY: as above (`f.mass` holds f.len() values, checked in `Fields::checked`).
+            mj: unsafe { L::gather(f.mass, j) },
             hj,
             same_material,
+            mirror,
         }
     }
 
@@ -335,7 +373,12 @@ impl<'f, L: Lanes> Pair<'f, L> {
     pub fn of_j(&self, c: Col) -> L {
         // SAFETY: every index of j is below f.len() (Pair::new's contract), the length of
         // every column.
-        unsafe { L::gather(self.f.col(c), self.j) }
+        let v = unsafe { L::gather(self.f.col(c), self.j) };
+        if self.mirror && c.is_shear() {
+            -v
+        } else {
+            v
+        }
     }
 
     /// The phase of i.
@@ -372,6 +415,21 @@ pub struct Acc {
     /// The part of (ax, ay) that wall neighbours gave (already in ax, ay; summed beside them
     /// for the impulse the fixed walls exchange with the bodies).
     pub wall: [f64; 2],
+}
+
+impl Acc {
+    /// Add another sum of pairs of the same particle (its mirror pairs, in r–z).
+    pub fn add(&mut self, o: &Acc) {
+        self.drho += o.drho;
+        self.ax += o.ax;
+        self.ay += o.ay;
+        self.heat += o.heat;
+        for (a, b) in self.l.iter_mut().zip(&o.l) {
+            *a += b;
+        }
+        self.wall[0] += o.wall[0];
+        self.wall[1] += o.wall[1];
+    }
 }
 
 /// What the terms give particle i from one pair (per lane): the terms add into it, and the

@@ -1,0 +1,254 @@
+//! Verification of the axisymmetric (r–z) geometry (`"geometry": "axisymmetric"`, Petschek &
+//! Libersky 1993 cylindrical SPH with a mirror axis; `engine::scheme::Scheme::with_geometry`).
+//!
+//! - Along the axis, before any release wave from the bodies' edges arrives, a round water
+//!   column hitting a granite cylinder loads both as the exact 1D plane impact does
+//!   (`engine::oracle`): band means within 3 % at water/rock 0.25/0.125 mm, every EOS.
+//! - The hoop terms: the breathing (radial) mode of a free elastic granite sphere has Lamb's
+//!   (1882) period, from the lowest root of `1 − x cot x = x² (λ + 2μ)/(4μ)`, `x = ω a/c_p`
+//!   (computed here), within 3 %; the same disk in plane strain (an infinite cylinder) has
+//!   the cylinder's period instead, from `(λ + 2μ) x J0(x) = 2μ J1(x)`.
+//! - A water column at rest under gravity in a rigid cup stays at rest: its density on the
+//!   axis within 1 % of ρ0 over 10⁴ steps, no particle at r < 0.
+
+mod common;
+
+use jetcut::engine::job::{JobResult, Numerics, OutputSpec};
+use jetcut::engine::material::{EosKind, Fluid, FluidSpec, Solid, SolidSpec};
+use jetcut::engine::oracle;
+use jetcut::engine::scene::SceneSpec;
+use serde_json::json;
+
+fn scene(v: serde_json::Value) -> SceneSpec {
+    serde_json::from_value(v).expect("scene parses")
+}
+
+/// Radius of the round bodies [mm]: no release wave from their edges reaches the axis bands
+/// by `T_US` (the rock's corner at r = R lies farther than c_p T from every band point, the
+/// water's edge farther than its shocked sound speed times T), nor does the rock's floor
+/// reflection (depth `DEPTH_MM`).
+const R_MM: f64 = 22.0;
+const DEPTH_MM: f64 = 18.0;
+/// As in `tests/plane_impact_oracle.rs`.
+const T_US: f64 = 4.0;
+/// The bands hold the particles within this radius of the axis [mm].
+const AXIS_MM: f64 = 1.0;
+
+/// Band-mean errors (water, rock) of a round water column on a granite cylinder at `v`,
+/// relative to the exact 1D contact pressure, bands as in `tests/plane_impact_oracle.rs`.
+fn axis_errors(eos: EosKind, v: f64, water_dx: f64, rock_dx: f64) -> (f64, f64) {
+    let water = FluidSpec {
+        eos,
+        ..Default::default()
+    };
+    let exact = oracle::plane_impact(
+        &Fluid::from_spec(&water),
+        &Solid::from_spec(&SolidSpec::default()),
+        v,
+    );
+    let s = scene(json!({ "bodies": {
+        "geometry": "axisymmetric",
+        "materials": { "water": { "fluid": water }, "granite": { "solid": {} } },
+        "bodies": [
+            { "name": "water", "material": "water", "spacing_mm": water_dx,
+              "shape": { "rectangle": { "x_mm": [0.0, R_MM], "y_mm": [0.1, 12.1] } },
+              "velocity_m_s": [0.0, -v] },
+            { "name": "rock", "material": "granite", "spacing_mm": rock_dx,
+              "shape": { "rectangle": { "x_mm": [0.0, R_MM], "y_mm": [-DEPTH_MM, 0.0] } } }
+        ]
+    } }));
+    let r = common::run(&common::job(s, Numerics::default(), T_US));
+    let f = r.final_state.expect("final state");
+    assert!(
+        f.x_mm.iter().all(|&x| x > 0.0),
+        "a particle crossed the axis"
+    );
+    let t = r.run.final_time_us * 1e-6;
+    let p = exact.pressure_pa;
+    let (wp, rs) = common::impact_bands(&f, &exact, v, t, |x| x <= AXIS_MM);
+    let e = (
+        common::mean(&wp, "water band"),
+        common::mean(&rs, "rock band"),
+    );
+    eprintln!(
+        "{eos:?} {v} m/s {water_dx}/{rock_dx} mm: exact {:.4} GPa, axis water {:+.2} %, rock \
+         {:+.2} %, energy growth {:.2e}",
+        p / 1e9,
+        e.0 * 100.0,
+        e.1 * 100.0,
+        r.energy.max_growth_rel
+    );
+    e
+}
+
+#[test]
+fn a_round_water_column_loads_the_axis_as_the_exact_plane_impact() {
+    let mut failures = Vec::new();
+    for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
+        for v in [300.0, 885.0] {
+            let (w, r) = axis_errors(eos, v, 0.25, 0.125);
+            if w.abs() > 0.03 || r.abs() > 0.03 {
+                failures.push(format!("{eos:?} {v} m/s: water {w:+.4}, rock {r:+.4}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "beyond 3 %: {failures:#?}");
+}
+
+/// Bisection of a sign change of `f` in [lo, hi].
+fn root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    assert!(f(lo) * f(hi) < 0.0, "no sign change in [{lo}, {hi}]");
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if f(lo) * f(m) <= 0.0 {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Bessel J_n by its power series (|x| < 4 here).
+fn bessel_j(n: i32, x: f64) -> f64 {
+    let mut term = (0.5 * x).powi(n) / (1..=n).map(f64::from).product::<f64>();
+    let mut sum = 0.0;
+    for k in 1..60 {
+        sum += term;
+        term *= -(0.25 * x * x) / (f64::from(k) * f64::from(k + n));
+    }
+    sum
+}
+
+/// The period [µs] of the breathing of a granite disk of radius `a_mm` centred on the axis,
+/// started by a uniform expansion: the zero crossings of its projection on the mode shape
+/// (`shape(k r)`, r from the centre; weighted by each particle's mass) over three periods.
+fn measured_period(geometry: &str, dx: f64, a_mm: f64, k: f64, shape: impl Fn(f64) -> f64) -> f64 {
+    let c = 0.0;
+    let mut s = json!({ "bodies": {
+        "materials": { "granite": { "solid": { "failure": "none" } } },
+        "bodies": [ { "name": "ball", "material": "granite", "spacing_mm": dx,
+            "shape": { "disk": { "center_mm": [c, 0.0], "radius_mm": a_mm } },
+            "expansion_rate_1_s": 200.0 } ],
+        "time_origin": "start"
+    } });
+    if geometry == "axisymmetric" {
+        s["bodies"]["geometry"] = json!("axisymmetric");
+    }
+    let guess = 2.0 * std::f64::consts::PI / (k * 5000.0) * 1e6;
+    let mut job = common::job(scene(s), Numerics::default(), 3.2 * guess);
+    job.output = OutputSpec {
+        snapshot_interval_us: Some(guess / 60.0),
+        final_state: false,
+        ..Default::default()
+    };
+    let r: JobResult = common::run(&job);
+    let mut series = Vec::new();
+    for sn in &r.snapshots {
+        let mut q = 0.0;
+        for i in 0..sn.x_mm.len() {
+            let (x, y) = ((sn.x0_mm[i] - c) * 1e-3, sn.y0_mm[i] * 1e-3);
+            let rr = x.hypot(y);
+            if rr == 0.0 {
+                continue;
+            }
+            let w = if geometry == "axisymmetric" { x } else { 1.0 };
+            q += w * (sn.vx_m_s[i] * x + sn.vy_m_s[i] * y) / rr * shape(k * rr);
+        }
+        series.push((sn.t_us, q));
+    }
+    let crossings: Vec<f64> = series
+        .windows(2)
+        .filter(|w| w[0].1 * w[1].1 < 0.0)
+        .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
+        .collect();
+    assert!(
+        crossings.len() >= 4,
+        "{geometry}: crossings {crossings:?} of {series:?}"
+    );
+    let n = crossings.len() - 1;
+    2.0 * (crossings[n] - crossings[0]) / n as f64
+}
+
+#[test]
+fn a_granite_sphere_breathes_with_lambs_period_and_a_plane_disk_with_the_cylinders() {
+    let g = Solid::from_spec(&SolidSpec::default());
+    let (lam2mu, mu) = (g.rho0 * g.c_p * g.c_p, g.shear);
+    let a_mm = 5.0;
+    let k_of = |x: f64| x / (a_mm * 1e-3);
+    let period = |x: f64| 2.0 * std::f64::consts::PI / (k_of(x) * g.c_p) * 1e6;
+    // Sphere (Lamb 1882): 1 − x cot x = x² (λ + 2μ)/(4μ).
+    let xs = root(
+        |x| 1.0 - x / x.tan() - x * x * lam2mu / (4.0 * mu),
+        2.0,
+        3.0,
+    );
+    // Infinite cylinder, plane strain: (λ + 2μ) x J0(x) − 2μ J1(x) = 0.
+    let xc = root(
+        |x| lam2mu * x * bessel_j(0, x) - 2.0 * mu * bessel_j(1, x),
+        1.0,
+        2.5,
+    );
+    let j1s = |z: f64| z.sin() / (z * z) - z.cos() / z;
+    let sphere = measured_period("axisymmetric", 0.2, a_mm, k_of(xs), j1s);
+    let disk = measured_period("plane", 0.2, a_mm, k_of(xc), |z| bessel_j(1, z));
+    let (es, ec) = (sphere / period(xs) - 1.0, disk / period(xc) - 1.0);
+    eprintln!(
+        "sphere: Lamb {:.4} µs, measured {sphere:.4} µs ({:+.2} %); plane disk: {:.4} µs, \
+         measured {disk:.4} µs ({:+.2} %)",
+        period(xs),
+        es * 100.0,
+        period(xc),
+        ec * 100.0
+    );
+    assert!(es.abs() < 0.03, "sphere period off by {:+.2} %", es * 100.0);
+    assert!(ec.abs() < 0.03, "disk period off by {:+.2} %", ec * 100.0);
+    // The two geometries are told apart: the sphere is 19 % quicker.
+    assert!(sphere < 0.9 * disk, "{sphere} vs {disk}");
+}
+
+#[test]
+fn a_water_column_at_rest_in_a_cup_stays_at_rest() {
+    let s = scene(json!({ "bodies": {
+        "geometry": "axisymmetric",
+        "materials": { "water": { "fluid": {} } },
+        "bodies": [ { "name": "water", "material": "water", "spacing_mm": 0.25,
+            "shape": { "rectangle": { "x_mm": [0.0, 3.0], "y_mm": [0.0, 6.0] } } } ],
+        "walls": [
+            { "name": "floor", "material": "water", "spacing_mm": 0.25,
+              "x_mm": [0.0, 4.0], "y_mm": [-1.0, 0.0] },
+            { "name": "side", "material": "water", "spacing_mm": 0.25,
+              "x_mm": [3.0, 4.0], "y_mm": [0.0, 7.0] }
+        ],
+        "gravity_m_s2": [0.0, -9.81],
+        "time_origin": "start"
+    } }));
+    let mut job = common::job(s, Numerics::default(), 1.0);
+    // 10⁴ steps: Δt = 0.2 h/c at h = 0.375 mm, c ≈ 1466 m/s.
+    job.end_time_us = 1.05e4 * 0.2 * 0.375e-3 / 1466.0 * 1e6;
+    let r = common::run(&job);
+    assert!(r.run.steps >= 10_000, "{} steps", r.run.steps);
+    let f = r.final_state.expect("final state");
+    let rho0 = Fluid::from_spec(&FluidSpec::default()).rho0;
+    let (mut worst, mut vmax) = (0.0f64, 0.0f64);
+    for k in 0..f.x_mm.len() {
+        if f.bodies[f.body[k] as usize] != "water" {
+            continue;
+        }
+        assert!(
+            f.x_mm[k] > 0.0,
+            "a particle crossed the axis: {}",
+            f.x_mm[k]
+        );
+        vmax = vmax.max(f.vx_m_s[k].hypot(f.vy_m_s[k]));
+        if f.x0_mm[k] < 0.5 {
+            worst = worst.max((f.density_kg_m3[k] / rho0 - 1.0).abs());
+        }
+    }
+    eprintln!(
+        "{} steps: axis density within {:.2e} of ρ0, largest speed {vmax:.2e} m/s",
+        r.run.steps, worst
+    );
+    assert!(worst < 0.01, "axis density off by {worst}");
+    assert!(vmax < 0.05, "largest speed {vmax} m/s");
+}
