@@ -252,3 +252,20 @@ fn a_water_column_at_rest_in_a_cup_stays_at_rest() {
     assert!(worst < 0.01, "axis density off by {worst}");
     assert!(vmax < 0.05, "largest speed {vmax} m/s");
 }
+
+/// The round paper case gives bit-identical results with 1, 2 and 3 threads (its mirror
+/// pairs are summed after each particle's ordinary ones, in the cell list's order).
+#[test]
+fn a_round_jet_is_bit_identical_for_any_thread_count() {
+    let job = common::job(
+        scene(json!({ "jet_on_block": {
+            "jet_velocity_m_s": 885, "standoff_mm": 0.2, "geometry": "axisymmetric" } })),
+        Numerics::default(),
+        1.0,
+    );
+    let go = |n: usize| common::run_on_threads(&job, n).0;
+    let one = go(1);
+    for n in [2, 3] {
+        assert!(go(n) == one, "results differ between 1 and {n} threads");
+    }
+}

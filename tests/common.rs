@@ -141,3 +141,17 @@ pub fn impact_bands(
     }
     (wp, rs)
 }
+
+/// The job's result on `threads` threads as JSON, the timings (which differ run to run) zeroed,
+/// and its particle count: what a bit-identity check compares.
+pub fn run_on_threads(job: &Job, threads: usize) -> (String, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let mut r = pool.install(|| run(job));
+    r.run.wall_time_s = 0.0;
+    r.run.setup_time_s = 0.0;
+    r.run.pair_evaluations_per_s = 0.0;
+    (serde_json::to_string(&r).unwrap(), r.run.particles)
+}

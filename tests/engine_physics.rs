@@ -7,7 +7,7 @@ use jetcut::engine::material::Fluid;
 use jetcut::engine::material::{FailureSpec, FluidSpec, MaterialSpec, Solid, SolidSpec};
 use jetcut::engine::oracle;
 use jetcut::engine::scene::{
-    BodiesScene, BodySpec, JetOnBlock, ProbeMode, ProbeSpec, SceneSpec, Shape, TimeOrigin,
+    BodiesScene, BodySpec, Geometry, JetOnBlock, ProbeMode, ProbeSpec, SceneSpec, Shape, TimeOrigin,
 };
 use std::collections::BTreeMap;
 
@@ -162,10 +162,20 @@ fn collision_conserves_momentum_and_energy() {
 }
 
 fn paper(velocity: f64, standoff_mm: f64, end_us: f64) -> jetcut::engine::Job {
+    paper_in(Geometry::Plane, velocity, standoff_mm, end_us)
+}
+
+fn paper_in(
+    geometry: Geometry,
+    velocity: f64,
+    standoff_mm: f64,
+    end_us: f64,
+) -> jetcut::engine::Job {
     common::job(
         SceneSpec::JetOnBlock(JetOnBlock {
             jet_velocity_m_s: velocity,
             standoff_mm,
+            geometry,
             ..Default::default()
         }),
         Numerics::default(),
@@ -176,10 +186,19 @@ fn paper(velocity: f64, standoff_mm: f64, end_us: f64) -> jetcut::engine::Job {
 /// Momentum with walls: the bodies' own balance closes to round-off once the impulse the walls
 /// gave them (the absorbing floor's and sides' dashpots, by default) is taken apart, and that
 /// impulse is what `momentum_drift_rel` shows (the paper case: the jet pushes the block into
-/// its walls).
+/// its walls). Plane strain: the r–z scheme's pair forces are not antisymmetric in the ring
+/// masses, so its axial momentum balance closes only to its truncation error (measured on the
+/// round paper case to 1 µs: 1.2e-2 of Σ m|v|).
 #[test]
 fn momentum_balance_closes_with_the_wall_impulse_apart() {
-    let r = common::run(&paper(885.0, 0.2, 1.0));
+    let r = common::run(&paper_in(Geometry::Plane, 885.0, 0.2, 1.0));
+    let round = common::run(&paper_in(Geometry::Axisymmetric, 885.0, 0.2, 1.0));
+    let drift = round.run.free_body_momentum_drift_rel.expect("recorded");
+    eprintln!("round jet: free-body axial momentum drift {drift:e}");
+    assert!(
+        drift < 0.05,
+        "round jet: free-body momentum drift {drift:e}"
+    );
     let free = r.run.free_body_momentum_drift_rel.expect("recorded");
     let wall = r.run.wall_impulse_rel.expect("recorded");
     assert!(free < 1e-12, "free-body momentum drift {free:e}");
@@ -207,17 +226,7 @@ fn one_and_two_threads_agree_bit_for_bit() {
         0.05,
     );
     for (job, threads) in [(paper(885.0, 1.0, 1.0), &[1, 2][..]), (fine, &[1, 2, 3])] {
-        let go = |n: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .unwrap();
-            let mut r = pool.install(|| common::run(&job));
-            r.run.wall_time_s = 0.0;
-            r.run.setup_time_s = 0.0;
-            r.run.pair_evaluations_per_s = 0.0;
-            (serde_json::to_string(&r).unwrap(), r.run.particles)
-        };
+        let go = |n: usize| common::run_on_threads(&job, n);
         let (a, n) = go(threads[0]);
         for &t in &threads[1..] {
             assert!(
@@ -229,10 +238,18 @@ fn one_and_two_threads_agree_bit_for_bit() {
 }
 
 /// Verification 6: the paper case at 885 m/s runs to 4.2 µs with finite, physically sensible
-/// measurements; at 10 m/s nothing fails.
+/// measurements; at 10 m/s nothing fails. Slot jet (the default) and round jet; energy never
+/// grows beyond 1e-6 in plane strain, 1e-3 in r–z (measured 1.1e-4: the cylindrical scheme is
+/// conservative only to its truncation error).
 #[test]
 fn paper_case_885_and_10_m_s() {
-    let r = common::run(&paper(885.0, 1.0, 4.2));
+    for (geometry, growth) in [(Geometry::Axisymmetric, 1e-3), (Geometry::Plane, 1e-6)] {
+        paper_case_in(geometry, growth);
+    }
+}
+
+fn paper_case_in(geometry: Geometry, growth: f64) {
+    let r = common::run(&paper_in(geometry, 885.0, 1.0, 4.2));
     let m = &r.metrics;
     let exact = oracle::plane_impact(
         &Fluid::from_spec(&FluidSpec::default()),
@@ -257,12 +274,12 @@ fn paper_case_885_and_10_m_s() {
         "cut at least as wide as the jet"
     );
     assert!(
-        r.energy.max_growth_rel < 1e-6,
-        "energy grew by {:e}",
+        r.energy.max_growth_rel < growth,
+        "{geometry:?}: energy grew by {:e}",
         r.energy.max_growth_rel
     );
 
-    let slow = common::run(&paper(10.0, 0.1, 4.2));
+    let slow = common::run(&paper_in(geometry, 10.0, 0.1, 4.2));
     assert_eq!(
         slow.metrics.failed_particles,
         Some(0),
@@ -385,12 +402,17 @@ fn quiescent_skipping_is_bit_identical() {
 /// changes no metric beyond 1e-9 relative: window and zone members are weighted by the part
 /// of their lattice cell inside, so a window edge on a lattice line (the strain-rate zone's
 /// |x0| = 1.375 mm on the paper case) is not decided by round-off. With centre-in-window
-/// membership the shift moved `peak_strain_rate_1_s` by 0.33 %.
+/// membership the shift moved `peak_strain_rate_1_s` by 0.33 %. Plane strain; the round jet
+/// along its axis only (a shift in r is another body).
 #[test]
 fn a_rigid_shift_changes_no_metric() {
-    let base = paper(885.0, 0.2, 1.0);
+    shift_changes_no_metric(Geometry::Plane, 7.3, 3.1);
+    shift_changes_no_metric(Geometry::Axisymmetric, 0.0, 3.1);
+}
+
+fn shift_changes_no_metric(geometry: Geometry, sx: f64, sy: f64) {
+    let base = paper_in(geometry, 885.0, 0.2, 1.0);
     let mut b = base.scene.to_bodies().expect("paper scene");
-    let (sx, sy) = (7.3, 3.1);
     let shift = |v: &mut [f64; 2], d: f64| {
         v[0] += d;
         v[1] += d;

@@ -94,14 +94,20 @@ fn cases(a: &Args) -> Vec<(String, Job)> {
     let want = |c: Case| a.cases.is_empty() || a.cases.contains(&c);
     let mut v = Vec::new();
     if want(Case::Paper) {
-        v.push((
-            "paper case 885 m/s, 4.2 µs".to_string(),
-            job(
-                serde_json::json!({ "jet_on_block": { "jet_velocity_m_s": 885, "standoff_mm": 0.2 } }),
-                Numerics::default(),
-                4.2,
-            ),
-        ));
+        for (geometry, what) in [
+            ("axisymmetric", "round jet (axisymmetric)"),
+            ("plane", "slot jet (plane strain)"),
+        ] {
+            v.push((
+                format!("paper case 885 m/s, 4.2 µs, {what}"),
+                job(
+                    serde_json::json!({ "jet_on_block": {
+                        "jet_velocity_m_s": 885, "standoff_mm": 0.2, "geometry": geometry } }),
+                    Numerics::default(),
+                    4.2,
+                ),
+            ));
+        }
     }
     let mut sizes = a.sizes.clone();
     if a.large_particles > 0 {

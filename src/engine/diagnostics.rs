@@ -229,6 +229,12 @@ impl<'a> Monitor<'a> {
         let [jx, jy] = ordered_sum(props.len(), |i| {
             [props.mass[i] * r.wall_ax[i], props.mass[i] * r.wall_ay[i]]
         });
+        // In r–z only the axial impulse belongs to a conserved total (see `energy`).
+        let jx = if self.scheme.is_axisymmetric() {
+            0.0
+        } else {
+            jx
+        };
         self.wall_impulse[0] += dt * jx;
         self.wall_impulse[1] += dt * jy;
         // The corrector's rates are those of the half step: the midpoint rule.

@@ -1,7 +1,7 @@
 //! Loading a study's runs from the store (read-only) into rows and a polars table.
 
 use crate::engine::metric_registry::{MetricKind, METRICS};
-use crate::engine::scene::{References, SceneSpec};
+use crate::engine::scene::{serde_name, References, SceneSpec};
 use crate::store::Status;
 use polars::prelude::*;
 use rusqlite::Connection;
@@ -29,6 +29,8 @@ pub struct Run {
     /// The scene's walls: `absorbing`, `rigid`, `absorbing and rigid` or `none` (None for an
     /// unreadable scene).
     pub walls: Option<String>,
+    /// The scene's geometry: `plane` or `axisymmetric` (None for an unreadable scene).
+    pub geometry: Option<String>,
     pub end_time_us: f64,
     /// The stored metrics, in the order of [`METRICS`] (see [`Run::metric`]).
     pub metrics: Vec<Option<f64>>,
@@ -196,6 +198,10 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                     .ok()
             });
             let walls = scene_spec.as_ref().and_then(walls_of);
+            let geometry = scene_spec
+                .as_ref()
+                .and_then(|s| s.to_bodies().ok())
+                .map(|b| serde_name(&b.geometry));
             let mut run = Run {
                 key,
                 scene_spec,
@@ -211,6 +217,7 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
                 coupling: r.get(10)?,
                 failure: None,
                 walls,
+                geometry,
                 end_time_us: real(r, 11, "end_time_us", &mut damaged)?.unwrap_or(f64::NAN),
                 particles: int(r, 12, "particles", &mut damaged)?,
                 steps: int(r, 13, "steps", &mut damaged)?,
@@ -306,6 +313,7 @@ pub fn frame(runs: &[Run]) -> PolarsResult<DataFrame> {
         Column::new("coupling".into(), s(|r| Some(r.coupling.clone()))),
         Column::new("failure".into(), s(|r| r.failure.clone())),
         Column::new("walls".into(), s(|r| r.walls.clone())),
+        Column::new("geometry".into(), s(|r| r.geometry.clone())),
         Column::new("end_time_us".into(), x(|r| Some(r.end_time_us))),
     ];
     for (k, d) in METRICS.iter().enumerate() {

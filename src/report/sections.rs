@@ -189,6 +189,7 @@ pub fn all(
     cx.doc.table(t);
 
     velocity_sweep(&mut cx, runs)?;
+    geometry_comparison(&mut cx, runs);
     convergence(&mut cx, runs)?;
     eos_comparison(&mut cx, runs)?;
     table1(&mut cx, runs)?;
@@ -510,17 +511,23 @@ fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
     let models: std::collections::BTreeSet<String> = off
         .iter()
         .map(|r| {
+            let geometry = match r.geometry.as_deref() {
+                Some("plane") => {
+                    "plane strain (a slot jet, whose load decays with depth as 1/√r; the paper \
+                     states an axisymmetric model, 1/r)"
+                }
+                Some("axisymmetric") => "axisymmetric (a round jet, as the paper states)",
+                _ => "of unknown geometry",
+            };
             format!(
-                "failure model `{}`, walls {}",
+                "{geometry}, with failure model `{}`, walls {}",
                 r.failure.as_deref().unwrap_or("unknown"),
                 r.walls.as_deref().unwrap_or("unknown")
             )
         })
         .collect();
     let mut text = format!(
-        "Differences above 30 % at {} m/s. What this study shows about them: these runs are \
-         plane strain (a slot jet, whose load decays with depth as 1/√r; the paper states an \
-         axisymmetric model, 1/r), with {}.",
+        "Differences above 30 % at {} m/s. What this study shows about them: these runs are {}.",
         vs.join(", "),
         models.into_iter().collect::<Vec<_>>().join("; ")
     );
@@ -1097,7 +1104,12 @@ fn table1(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 pct(single, sph),
             ]);
         }
-        cx.doc.p(format!("Run {} ({}).", &r.key[..12], r.label));
+        cx.doc.p(format!(
+            "Run {} ({}; geometry {}).",
+            &r.key[..12],
+            r.label,
+            r.geometry.as_deref().unwrap_or("unknown")
+        ));
         cx.doc.table(t);
     }
     Ok(())
@@ -1201,12 +1213,15 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 r.velocity_m_s.unwrap_or(0.0),
                 close(r.rock_dx_mm, 0.25) as u8,
                 r.end_time_us,
+                // The default geometry, the round jet, before the plane one.
+                (r.geometry.as_deref() == Some("axisymmetric")) as u8,
             )
         };
         let (x, y) = (score(a), score(b));
         x.0.total_cmp(&y.0)
             .then(x.1.cmp(&y.1))
             .then(x.2.total_cmp(&y.2))
+            .then(x.3.cmp(&y.3))
             .then_with(|| b.key.cmp(&a.key))
     });
     let Some(r) = pick else { return Ok(()) };
@@ -1303,23 +1318,45 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             .zip(&fs.vy_m_s)
             .map(|(a, b)| a.hypot(*b))
             .collect();
+        // An r–z run is drawn as the cross-section through its axis: each particle also at −r.
+        let round = r.geometry.as_deref() == Some("axisymmetric");
+        let both = |v: &[f64], flip: f64| -> Vec<f64> {
+            if round {
+                v.iter()
+                    .copied()
+                    .chain(v.iter().map(|x| flip * x))
+                    .collect()
+            } else {
+                v.to_vec()
+            }
+        };
+        let section = if round {
+            " The run is axisymmetric: its r–z half-plane is drawn mirrored about the axis \
+             x = 0, as the section of the round jet and block through their axis."
+        } else {
+            ""
+        };
+        let (xs, ys, size) = (both(&fs.x_mm, -1.0), both(&fs.y_mm, 1.0), both(&size, 1.0));
         cx.field(
             &format!("field_{short}_velocity"),
             &Field {
                 title: format!("Velocity magnitude at {} µs", fmt_num(r.end_time_us)),
                 value_label: "|v| [m/s]".into(),
-                x_mm: fs.x_mm.clone(),
-                y_mm: fs.y_mm.clone(),
-                value: speed,
+                x_mm: xs.clone(),
+                y_mm: ys.clone(),
+                value: both(&speed, 1.0),
                 size_mm: size.clone(),
                 limits: None,
             },
-            "Velocity magnitude of every particle at the final time (as the paper's Figs. 9–13).",
+            &format!(
+                "Velocity magnitude of every particle at the final time (as the paper's Figs. \
+                 9–13).{section}"
+            ),
         )?;
         // Damage is a solid's: fluid and wall particles are drawn grey, off the scale, so that
         // they do not read as intact rock.
         let solids = solid_bodies(r);
-        let damage = (0..fs.damage.len())
+        let damage: Vec<f64> = (0..fs.damage.len())
             .map(|k| {
                 let body = fs.bodies.get(fs.body[k] as usize);
                 match (&solids, body) {
@@ -1333,17 +1370,82 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             &Field {
                 title: format!("Damage at {} µs", fmt_num(r.end_time_us)),
                 value_label: "damage D".into(),
-                x_mm: fs.x_mm.clone(),
-                y_mm: fs.y_mm.clone(),
-                value: damage,
+                x_mm: xs,
+                y_mm: ys,
+                value: both(&damage, 1.0),
                 size_mm: size,
                 limits: Some((0.0, 1.0)),
             },
-            "Damage D (1 = failed) of every solid particle at the final time; water and wall \
-             particles in grey.",
+            &format!(
+                "Damage D (1 = failed) of every solid particle at the final time; water and \
+                 wall particles in grey.{section}"
+            ),
         )?;
     }
     Ok(())
+}
+
+/// Runs that differ only in their geometry, side by side: the round (axisymmetric) jet's cut
+/// and peaks against the plane-strain slot jet's.
+fn geometry_comparison(cx: &mut Ctx, runs: &[Run]) {
+    let vary: Vec<String> = param_names(runs)
+        .into_iter()
+        .filter(|n| n.ends_with(".geometry"))
+        .collect();
+    let Some(name) = vary.first() else { return };
+    let pairs: Vec<(&Run, &Run)> = groups(runs, &[name.as_str()])
+        .into_values()
+        .filter_map(|g| {
+            let of = |want: &str| g.iter().find(|r| r.geometry.as_deref() == Some(want));
+            Some((*of("axisymmetric")?, *of("plane")?))
+        })
+        .collect();
+    if pairs.is_empty() {
+        return;
+    }
+    let mut pairs = pairs;
+    pairs.sort_by(|a, b| {
+        (a.0.velocity_m_s, a.0.end_time_us, -spacing(a.0))
+            .partial_cmp(&(b.0.velocity_m_s, b.0.end_time_us, -spacing(b.0)))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    cx.doc.h(2, "Round jet against slot jet");
+    cx.doc.p(
+        "The same runs with a round jet on a cylindrical block (axisymmetric, r–z; the cut \
+         width is its diameter) and with a slot jet on a prism (plane strain, the paper's \
+         equations). A slot's load decays with depth as 1/√r, a round jet's as 1/r.",
+    );
+    let metrics = [
+        "cut_depth_mm",
+        "cut_width_mm",
+        "peak_rock_compressive_syy_pa",
+        "peak_water_pressure_pa",
+        "peak_strain_rate_1_s",
+    ];
+    let mut cols = vec![
+        "velocity_m_s".to_string(),
+        "rock_dx_mm".to_string(),
+        "end_time_us".to_string(),
+    ];
+    for m in metrics {
+        cols.push(format!("{m}_round"));
+        cols.push(format!("{m}_plane"));
+    }
+    let names: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut t = Table::new("geometry_comparison", &names);
+    for (round, plane) in pairs {
+        let mut row: Vec<Cell> = vec![
+            round.velocity_m_s.into(),
+            round.rock_dx_mm.into(),
+            Cell::Num(round.end_time_us),
+        ];
+        for m in metrics {
+            row.push(round.metric(m).into());
+            row.push(plane.metric(m).into());
+        }
+        t.rows.push(row);
+    }
+    cx.doc.table(t);
 }
 
 /// The names of the run's solid bodies (the bodies whose damage a field shows), None if its

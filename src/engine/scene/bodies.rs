@@ -36,7 +36,7 @@ pub struct BodiesScene {
     pub probes: Vec<ProbeSpec>,
     /// `plane` (default) or `axisymmetric` (x is the radius, y the axis; every body and wall
     /// at x ≥ 0).
-    #[serde(default, skip_serializing_if = "Geometry::is_plane")]
+    #[serde(default)]
     pub geometry: Geometry,
 }
 

@@ -1,8 +1,11 @@
 //! The paper's case (Asadi Aghbolaghi & Shafiei 2020, its Fig. 4 and Tables 2–3): a water
 //! column hitting the middle of a granite block. Defaults are the paper's values, except the
-//! walls: the paper meant its block to be large enough that reflected waves do not matter, so
+//! walls. The paper meant its block to be large enough that reflected waves do not matter, so
 //! by default the block's floor and sides absorb (a half-space); `rigid` walls, which reflect
-//! every wave back into the 22 × 5 mm block, remain selectable.
+//! every wave back into the 22 × 5 mm block, remain selectable. The paper says
+//! "two-dimensional, axisymmetric assumed" while writing plane equations: `geometry` chooses
+//! the slot jet of its equations (`plane`, the default) or a round jet (`axisymmetric`), whose
+//! load decays with depth as 1/r instead of 1/√r.
 
 use super::{
     err, finite, fits, flight_s, positive, validate_fluid, validate_solid, AxisFields, BodiesScene,
@@ -49,10 +52,11 @@ pub struct JetOnBlock {
     pub floor: WallKind,
     /// The walls beside the block: `absorbing` (default) or `rigid`, as `floor`.
     pub sides: WallKind,
-    /// `plane` (default: a slot jet `jet_width_mm` wide on a prism) or `axisymmetric` (a
-    /// round jet of diameter `jet_width_mm` on a cylinder of diameter `block_width_mm`; x is
-    /// the radius, the axis at x = 0).
-    #[serde(skip_serializing_if = "Geometry::is_plane")]
+    /// `plane` (default: a slot jet `jet_width_mm` wide on a prism, plane strain: the
+    /// paper's equations) or `axisymmetric` (a round jet of diameter `jet_width_mm` on a
+    /// cylinder of diameter `block_width_mm`; x is the radius, the axis at x = 0). Plane stays
+    /// the default until the r–z scheme conserves axial momentum and energy as tightly (see
+    /// `engine::scheme::Scheme::with_geometry`).
     pub geometry: Geometry,
 }
 
