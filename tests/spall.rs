@@ -36,15 +36,29 @@ fn plate_impact(
     snapshot_us: Option<f64>,
     num: Numerics,
 ) -> JobResult {
-    let rect = |y0: f64, y1: f64| json!({ "rectangle": { "x_mm": [0.0, 1.0], "y_mm": [y0, y1] } });
+    plate_impact_at(v, failure, end_us, snapshot_us, num, DX_MM, 1.0)
+}
+
+/// [`plate_impact`] at spacing `dx` [mm] on a periodic strip `width` [mm] wide.
+fn plate_impact_at(
+    v: f64,
+    failure: &str,
+    end_us: f64,
+    snapshot_us: Option<f64>,
+    num: Numerics,
+    dx: f64,
+    width: f64,
+) -> JobResult {
+    let rect =
+        |y0: f64, y1: f64| json!({ "rectangle": { "x_mm": [0.0, width], "y_mm": [y0, y1] } });
     let scene = json!({ "bodies": {
         "materials": { "granite": { "solid": { "failure": failure } } },
         "bodies": [
-            { "name": "target", "material": "granite", "shape": rect(-D_MM, 0.0), "spacing_mm": DX_MM },
+            { "name": "target", "material": "granite", "shape": rect(-D_MM, 0.0), "spacing_mm": dx },
             { "name": "flyer", "material": "granite", "shape": rect(0.0, FLYER_MM),
-              "spacing_mm": DX_MM, "velocity_m_s": [0.0, -v] }
+              "spacing_mm": dx, "velocity_m_s": [0.0, -v] }
         ],
-        "periodic_x_mm": [0.0, 1.0],
+        "periodic_x_mm": [0.0, width],
         "time_origin": "start"
     } });
     common::run(&Job {
@@ -192,6 +206,58 @@ fn spall_damage_forms_at_the_spall_plane_and_not_at_the_impact_face() {
                     "{failure} {k}×: failed rows {lo}..{hi}, spall plane {plane}"
                 );
             }
+        }
+    }
+}
+
+/// The failed zone of a spall converges to the spall plane under refinement: the smeared
+/// release fronts (their 10–90 % rise spans ~1.6 mm after 6 mm at 0.125 mm, the dissipation
+/// growing as √(h L)) fail the rock wherever their overlap passes the strength, so the zone
+/// narrows with the spacing instead of being one support wide at every amplitude. Measured
+/// (failed-cell extent, rock 0.25 / 0.125 / 0.0625 mm): Mohr–Coulomb 5×: 3.25 / 2.50 / 1.62 mm,
+/// 20×: 5.25 / 3.75 / 2.69 mm; `grady_kipp_collins` 5×: 1.75 / 1.50 / 1.06 mm, 20×: 4.00 /
+/// 2.88 / 2.06 mm, every zone containing the spall plane (observed order ≈ 0.5, the √h of the
+/// fronts' diffusion). Held: the zone contains the plane, narrows by at least 10 % per halving
+/// and by at least 30 % over the two.
+#[test]
+fn the_spall_zone_narrows_to_the_spall_plane_under_refinement() {
+    let threshold = 2.0 * SIGMA_T / (RHO * c_p());
+    let end = 1.05 * (D_MM + 2.0 * FLYER_MM) * 1e-3 / c_p() * 1e6;
+    let plane = -D_MM + FLYER_MM;
+    for failure in ["mohr_coulomb", "grady_kipp_collins"] {
+        for k in [5.0, 20.0] {
+            let widths: Vec<f64> = [0.25, 0.125, 0.0625]
+                .iter()
+                .map(|&dx| {
+                    let r = plate_impact_at(
+                        k * threshold,
+                        failure,
+                        end,
+                        None,
+                        Numerics::default(),
+                        dx,
+                        (8.0 * dx).max(1.0),
+                    );
+                    let rows = failed_rows(&r, "target");
+                    let (lo, hi) = (rows[0] - dx / 2.0, rows[rows.len() - 1] + dx / 2.0);
+                    assert!(
+                        lo <= plane && hi >= plane,
+                        "{failure} {k}× at {dx} mm: failed [{lo}, {hi}] misses the plane {plane}"
+                    );
+                    hi - lo
+                })
+                .collect();
+            eprintln!("{failure} {k}×: failed zone {widths:?} mm");
+            for w in widths.windows(2) {
+                assert!(
+                    w[1] < 0.9 * w[0],
+                    "{failure} {k}×: the zone does not narrow: {widths:?}"
+                );
+            }
+            assert!(
+                widths[2] < 0.7 * widths[0],
+                "{failure} {k}×: the zone narrows too little: {widths:?}"
+            );
         }
     }
 }
