@@ -269,3 +269,57 @@ fn a_round_jet_is_bit_identical_for_any_thread_count() {
         assert!(go(n) == one, "results differ between 1 and {n} threads");
     }
 }
+
+/// What an axisymmetric scene cannot hold is refused with the field named, before any work.
+#[test]
+fn axisymmetric_scenes_refuse_what_they_cannot_hold() {
+    let base = || {
+        json!({ "bodies": {
+            "geometry": "axisymmetric",
+            "materials": { "water": { "fluid": {} } },
+            "bodies": [ { "name": "w", "material": "water", "spacing_mm": 0.5,
+                "shape": { "rectangle": { "x_mm": [0.0, 2.0], "y_mm": [0.0, 2.0] } } } ]
+        } })
+    };
+    let refused = |scene: serde_json::Value, numerics: Numerics, field: &str| {
+        let job = common::job(
+            serde_json::from_value(scene).expect("parses"),
+            numerics,
+            0.1,
+        );
+        match jetcut::engine::run_job(&job, &mut |_| {}) {
+            Err(e) => assert!(e.to_string().contains(field), "{field}: {e}"),
+            Ok(_) => panic!("{field}: accepted"),
+        }
+    };
+    let mut s = base();
+    s["bodies"]["bodies"][0]["shape"]["rectangle"]["x_mm"] = json!([-1.0, 2.0]);
+    refused(s, Numerics::default(), "bodies[0].shape");
+    let mut s = base();
+    s["bodies"]["periodic_x_mm"] = json!([0.0, 2.0]);
+    refused(s, Numerics::default(), "periodic_x_mm");
+    let mut s = base();
+    s["bodies"]["gravity_m_s2"] = json!([1.0, -9.81]);
+    refused(s, Numerics::default(), "gravity_m_s2");
+    let mut s = base();
+    s["bodies"]["impact"] = json!({ "target": "w", "axis_x_mm": 1.0, "surface_y_mm": 0.0,
+        "half_width_mm": 0.5 });
+    refused(s, Numerics::default(), "impact.axis_x_mm");
+    let mut s = base();
+    s["bodies"]["probes"] = json!([{ "name": "p", "at_mm": [-0.5, 1.0], "body": "w" }]);
+    refused(s, Numerics::default(), "probes[0].at_mm");
+    let mut s = base();
+    s["bodies"]["walls"] = json!([{ "name": "f", "material": "water", "spacing_mm": 0.5,
+        "x_mm": [-1.0, 2.0], "y_mm": [-1.0, 0.0] }]);
+    refused(s, Numerics::default(), "walls[0].x_mm");
+    let interface = Numerics {
+        coupling: jetcut::engine::job::Coupling::InterfaceStress,
+        ..Default::default()
+    };
+    refused(base(), interface, "numerics.coupling");
+    let diffusion = Numerics {
+        density_diffusion_delta: 0.1,
+        ..Default::default()
+    };
+    refused(base(), diffusion, "numerics.density_diffusion_delta");
+}

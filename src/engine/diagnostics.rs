@@ -342,8 +342,9 @@ impl<'a> Monitor<'a> {
         };
         let (props, s) = (&parts.props, &parts.state);
         let t_us = t * 1e6;
-        // Means over the contact windows weighted by volume times the fraction of each
-        // particle's lattice cell inside (see `Metrics`).
+        // Means over the contact windows weighted by volume (in r–z the ring's, so a mean
+        // over the solid of revolution) times the fraction of each particle's lattice cell
+        // inside (see `Metrics`).
         let a = imp.half_width;
         let xs = [imp.axis_x - 0.5 * a, imp.axis_x + 0.5 * a];
         let vol = |i: usize| props.mass[i] / s.rho[i];
@@ -369,8 +370,9 @@ impl<'a> Monitor<'a> {
                     .map(|i| {
                         (
                             i,
-                            // The cell of its current volume, side √(m/ρ).
-                            water_rect.cell_fraction(s.x[i], s.y[i], vol(i).sqrt()),
+                            // The cell of its current volume, side √(m/ρ) (in r–z the
+                            // cell's area in the r–z plane, not its ring's volume).
+                            water_rect.cell_fraction(s.x[i], s.y[i], d.vol[i].sqrt()),
                         )
                     })
                     .filter(|&(_, f)| f > 0.0),

@@ -287,6 +287,28 @@ impl Job {
                 ));
             }
         }
+        let axisymmetric = self
+            .scene
+            .to_bodies()
+            .is_ok_and(|b| b.geometry == crate::engine::scene::Geometry::Axisymmetric);
+        if axisymmetric {
+            // Neither term has its r–z form yet: the interface ghosts see no mirror images,
+            // and δ-SPH's Laplacian is the plane's.
+            if self.numerics.coupling == Coupling::InterfaceStress {
+                return Err(bad(
+                    "numerics.coupling",
+                    "`interface_stress` is not available in an axisymmetric scene; use \
+                     `monolithic`"
+                        .into(),
+                ));
+            }
+            if self.numerics.density_diffusion_delta != 0.0 {
+                return Err(bad(
+                    "numerics.density_diffusion_delta",
+                    "density diffusion is not available in an axisymmetric scene; use 0".into(),
+                ));
+            }
+        }
         Ok(())
     }
 }

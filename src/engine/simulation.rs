@@ -362,7 +362,14 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         // Predictor.
         predict(&mut half, &parts.state, &rates, 0.5 * dt, &props.phase);
         if axisymmetric {
-            reflect_at_axis(&mut half, &props.spacing);
+            // A particle the half step carries across the axis continues as its mirror image,
+            // in the base state too, so that the corrector applies the image's rates to it.
+            for i in 0..half.len() {
+                if half.x[i] < 0.0 {
+                    mirror(&mut half, i, &props.spacing);
+                    mirror(&mut parts.state, i, &props.spacing);
+                }
+            }
         }
         grid.build(&half.x, &half.y, &props.h, Kernel::SUPPORT, scene.periodic)
             .map_err(|e| grid_err(e, t))?;
@@ -383,7 +390,11 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         // Corrector.
         correct(&mut parts.state, &rates, dt, &props.phase, &half);
         if axisymmetric {
-            reflect_at_axis(&mut parts.state, &props.spacing);
+            for i in 0..parts.state.len() {
+                if parts.state.x[i] < 0.0 {
+                    mirror(&mut parts.state, i, &props.spacing);
+                }
+            }
         }
         monitor.add_wall_impulse(props, &rates, dt);
         t += dt;
@@ -409,15 +420,13 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
     Ok(result)
 }
 
-/// r–z: a particle that a step carried across the axis comes back as its mirror image
-/// (x → −x, v_r → −v_r), and none sits on it (r ≥ 10⁻⁶ Δx): no particle has r ≤ 0.
-fn reflect_at_axis(s: &mut State, spacing: &[f64]) {
-    for i in 0..s.len() {
-        if s.x[i] <= 0.0 {
-            s.x[i] = (-s.x[i]).max(1e-6 * spacing[i]);
-            s.vx[i] = s.vx[i].abs();
-        }
-    }
+/// r–z: particle i as its mirror image across the axis (x → −x, v_r → −v_r, σ_rz → −σ_rz),
+/// kept at least Δx/20 off the axis (its planar mass m/(2π r) and v_r/r stay bounded): no
+/// particle has r ≤ 0.
+fn mirror(s: &mut State, i: usize, spacing: &[f64]) {
+    s.x[i] = (-s.x[i]).max(0.05 * spacing[i]);
+    s.vx[i] = -s.vx[i];
+    s.sxy[i] = -s.sxy[i];
 }
 
 /// Where t = 0 is: the watch of body pairs that do not touch at the start, and the time of

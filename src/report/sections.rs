@@ -1213,7 +1213,7 @@ fn representative(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 r.velocity_m_s.unwrap_or(0.0),
                 close(r.rock_dx_mm, 0.25) as u8,
                 r.end_time_us,
-                // The default geometry, the round jet, before the plane one.
+                // The round jet before the slot jet (the closer model of a real jet).
                 (r.geometry.as_deref() == Some("axisymmetric")) as u8,
             )
         };

@@ -458,7 +458,43 @@ impl BodiesScene {
                 return Err(err(
                     format!("{prefix}.bodies[{k}].shape"),
                     format!(
-                        "reaches x = {x} mm: in an axisymmetric scene x is the radius, so a                          body lies at x ≥ 0 (a disk or annulus centred on the axis, x = 0, is                          a sphere or shell)"
+                        "reaches x = {x} mm: in an axisymmetric scene x is the radius, so a \
+                         body lies at x ≥ 0 (a disk or annulus centred on the axis, x = 0, is \
+                         a sphere or shell)"
+                    ),
+                ));
+            }
+        }
+        if let Some(g) = self.gravity_m_s2 {
+            if g[0] != 0.0 {
+                return Err(err(
+                    format!("{prefix}.gravity_m_s2"),
+                    format!(
+                        "has x component {} m/s²: in an axisymmetric scene x is the radius, so \
+                         gravity acts along the axis only ([0, g])",
+                        g[0]
+                    ),
+                ));
+            }
+        }
+        if let Some(imp) = &self.impact {
+            if imp.axis_x_mm != 0.0 {
+                return Err(err(
+                    format!("{prefix}.impact.axis_x_mm"),
+                    format!(
+                        "is {} mm: in an axisymmetric scene the impact is on the axis, x = 0",
+                        imp.axis_x_mm
+                    ),
+                ));
+            }
+        }
+        for (k, p) in self.probes.iter().enumerate() {
+            if p.at_mm[0] < 0.0 {
+                return Err(err(
+                    format!("{prefix}.probes[{k}].at_mm"),
+                    format!(
+                        "has x = {} mm: in an axisymmetric scene x is the radius (≥ 0)",
+                        p.at_mm[0]
                     ),
                 ));
             }

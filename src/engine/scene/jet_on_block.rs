@@ -55,8 +55,8 @@ pub struct JetOnBlock {
     /// `plane` (default: a slot jet `jet_width_mm` wide on a prism, plane strain: the
     /// paper's equations) or `axisymmetric` (a round jet of diameter `jet_width_mm` on a
     /// cylinder of diameter `block_width_mm`; x is the radius, the axis at x = 0). Plane stays
-    /// the default until the r–z scheme conserves axial momentum and energy as tightly (see
-    /// `engine::scheme::Scheme::with_geometry`).
+    /// the default until the r–z scheme conserves axial momentum and energy as tightly at the
+    /// paper's spacing (README, Known limits).
     pub geometry: Geometry,
 }
 
