@@ -135,4 +135,31 @@ fn simulate_writes_vtk_series() {
         let t = std::fs::read_to_string(vtk.join(f)).unwrap();
         assert!(t.contains(&format!("NumberOfPoints=\"{n}\"")), "{f}");
     }
+    assert!(!pvd.contains("axisymmetric"), "a plane run has no r–z note");
+
+    // An r–z run says what its coordinates mean, in valid XML (after the declaration).
+    let f = write(
+        &d,
+        "round.json",
+        r#"{"scene": {"jet_on_block": {"geometry": "axisymmetric", "rock_dx_mm": 0.5,
+            "water_dx_mm": 1.0, "standoff_mm": 0.2}}, "end_time_us": 0.1}"#,
+    );
+    let vtk = d.join("vtk_round");
+    let out = jetcut()
+        .args(["simulate", "--summary"])
+        .arg(&f)
+        .arg("--vtk")
+        .arg(&vtk)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    assert!(
+        pvd.starts_with("<?xml version=\"1.0\"?>\n<!-- axisymmetric (r-z) run: x is the radius"),
+        "{pvd}"
+    );
 }

@@ -110,7 +110,15 @@ pub fn run(a: Args) -> CliResult {
                         states.push(f);
                     }
                 }
-                match crate::report::vtk::write_series(dir, "particles", &states) {
+                let round = job
+                    .scene
+                    .to_bodies()
+                    .is_ok_and(|b| b.geometry == engine::scene::Geometry::Axisymmetric);
+                let note = round.then_some(
+                    "axisymmetric (r-z) run: x is the radius r >= 0 and y the axis z; each point \
+                     is a ring about x = 0 (mirror it about x = 0 for the full section)",
+                );
+                match crate::report::vtk::write_series(dir, "particles", &states, note) {
                     Ok(files) => eprintln!(
                         "wrote {} VTK files ({})",
                         files.len(),

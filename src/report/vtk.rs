@@ -67,13 +67,22 @@ pub fn vtp(s: &FinalState) -> String {
     o
 }
 
-/// Write `stem_NNNN.vtp` for every state and `stem.pvd` listing them with their times.
+/// Write `stem_NNNN.vtp` for every state and `stem.pvd` listing them with their times, with
+/// `note` as an XML comment in each (what the coordinates mean, e.g. for an r–z run).
 /// Returns the files written.
 pub fn write_series(
     dir: &Path,
     stem: &str,
     states: &[&FinalState],
+    note: Option<&str>,
 ) -> Result<Vec<PathBuf>, String> {
+    let comment = note.map_or(String::new(), |n| {
+        format!("<!-- {} -->\n", n.replace("--", "- -"))
+    });
+    let with_note = |xml: String| match xml.split_once('\n') {
+        Some((decl, rest)) if !comment.is_empty() => format!("{decl}\n{comment}{rest}"),
+        _ => xml,
+    };
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut files = Vec::new();
     let mut pvd = String::from(
@@ -82,7 +91,7 @@ pub fn write_series(
     for (k, s) in states.iter().enumerate() {
         let name = format!("{stem}_{k:04}.vtp");
         let p = dir.join(&name);
-        std::fs::write(&p, vtp(s)).map_err(|e| format!("{}: {e}", p.display()))?;
+        std::fs::write(&p, with_note(vtp(s))).map_err(|e| format!("{}: {e}", p.display()))?;
         let _ = writeln!(
             pvd,
             "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{name}\"/>",
@@ -92,7 +101,7 @@ pub fn write_series(
     }
     pvd.push_str("  </Collection>\n</VTKFile>\n");
     let p = dir.join(format!("{stem}.pvd"));
-    std::fs::write(&p, pvd).map_err(|e| format!("{}: {e}", p.display()))?;
+    std::fs::write(&p, with_note(pvd)).map_err(|e| format!("{}: {e}", p.display()))?;
     files.push(p);
     Ok(files)
 }
