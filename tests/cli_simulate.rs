@@ -96,6 +96,24 @@ fn bad_inputs_name_the_field_and_exit_2() {
     }
 }
 
+/// `simulate --summary JOB --vtk DIR`, which must succeed: its output and the collection file.
+fn simulate_vtk(job: &std::path::Path, vtk: &std::path::Path) -> (std::process::Output, String) {
+    let out = jetcut()
+        .args(["simulate", "--summary"])
+        .arg(job)
+        .arg("--vtk")
+        .arg(vtk)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    (out, pvd)
+}
+
 /// `simulate --vtk DIR`: a ParaView collection of snapshots plus the final state.
 #[test]
 fn simulate_writes_vtk_series() {
@@ -107,19 +125,7 @@ fn simulate_writes_vtk_series() {
             "end_time_us": 0.3, "output": {"snapshot_interval_us": 0.1}}"#,
     );
     let vtk = d.join("vtk");
-    let out = jetcut()
-        .args(["simulate", "--summary"])
-        .arg(&f)
-        .arg("--vtk")
-        .arg(&vtk)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    let (out, pvd) = simulate_vtk(&f, &vtk);
     let files: Vec<&str> = pvd
         .split("file=\"")
         .skip(1)
@@ -144,20 +150,7 @@ fn simulate_writes_vtk_series() {
         r#"{"scene": {"jet_on_block": {"geometry": "axisymmetric", "rock_dx_mm": 0.5,
             "water_dx_mm": 1.0, "standoff_mm": 0.2}}, "end_time_us": 0.1}"#,
     );
-    let vtk = d.join("vtk_round");
-    let out = jetcut()
-        .args(["simulate", "--summary"])
-        .arg(&f)
-        .arg("--vtk")
-        .arg(&vtk)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    let (_, pvd) = simulate_vtk(&f, &d.join("vtk_round"));
     assert!(
         pvd.starts_with("<?xml version=\"1.0\"?>\n<!-- axisymmetric (r-z) run: x is the radius"),
         "{pvd}"
