@@ -366,8 +366,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
             // in the base state too, so that the corrector applies the image's rates to it.
             for i in 0..half.len() {
                 if half.x[i] < 0.0 {
-                    mirror(&mut half, i, &props.spacing);
-                    mirror(&mut parts.state, i, &props.spacing);
+                    mirror(&mut half, i, 0.05 * props.spacing[i]);
+                    // The base state exactly mirrored (it may lie at x < 0 until corrected).
+                    mirror(&mut parts.state, i, f64::NEG_INFINITY);
                 }
             }
         }
@@ -392,7 +393,7 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         if axisymmetric {
             for i in 0..parts.state.len() {
                 if parts.state.x[i] < 0.0 {
-                    mirror(&mut parts.state, i, &props.spacing);
+                    mirror(&mut parts.state, i, 0.05 * props.spacing[i]);
                 }
             }
         }
@@ -421,10 +422,10 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
 }
 
 /// r–z: particle i as its mirror image across the axis (x → −x, v_r → −v_r, σ_rz → −σ_rz),
-/// kept at least Δx/20 off the axis (its planar mass m/(2π r) and v_r/r stay bounded): no
-/// particle has r ≤ 0.
-fn mirror(s: &mut State, i: usize, spacing: &[f64]) {
-    s.x[i] = (-s.x[i]).max(0.05 * spacing[i]);
+/// at x ≥ `floor`. States the rates are evaluated at keep particles at least Δx/20 off the axis
+/// (their planar mass m/(2π r) and v_r/r stay bounded): no particle there has r ≤ 0.
+fn mirror(s: &mut State, i: usize, floor: f64) {
+    s.x[i] = (-s.x[i]).max(floor);
     s.vx[i] = -s.vx[i];
     s.sxy[i] = -s.sxy[i];
 }
