@@ -124,11 +124,10 @@ fn bessel_j(n: i32, x: f64) -> f64 {
 /// started by a uniform expansion: the zero crossings of its projection on the mode shape
 /// (`shape(k r)`, r from the centre; weighted by each particle's mass) over three periods.
 fn measured_period(geometry: &str, dx: f64, a_mm: f64, k: f64, shape: impl Fn(f64) -> f64) -> f64 {
-    let c = 0.0;
     let mut s = json!({ "bodies": {
         "materials": { "granite": { "solid": { "failure": "none" } } },
         "bodies": [ { "name": "ball", "material": "granite", "spacing_mm": dx,
-            "shape": { "disk": { "center_mm": [c, 0.0], "radius_mm": a_mm } },
+            "shape": { "disk": { "center_mm": [0.0, 0.0], "radius_mm": a_mm } },
             "expansion_rate_1_s": 200.0 } ],
         "time_origin": "start"
     } });
@@ -147,7 +146,7 @@ fn measured_period(geometry: &str, dx: f64, a_mm: f64, k: f64, shape: impl Fn(f6
     for sn in &r.snapshots {
         let mut q = 0.0;
         for i in 0..sn.x_mm.len() {
-            let (x, y) = ((sn.x0_mm[i] - c) * 1e-3, sn.y0_mm[i] * 1e-3);
+            let (x, y) = (sn.x0_mm[i] * 1e-3, sn.y0_mm[i] * 1e-3);
             let rr = x.hypot(y);
             if rr == 0.0 {
                 continue;

@@ -63,7 +63,7 @@ fn study_runs_into_the_store_then_skips_then_forces() {
         assert_eq!(r["status"], "done");
         assert!(r["peak_water_pressure_pa"].as_f64().unwrap() > 0.0, "{r}");
         assert!(r["cut_depth_mm"].is_number());
-        assert!(r["particles"].as_i64().unwrap() > 50, "{r}");
+        assert!(r["particles"].as_i64().unwrap() > 100, "{r}");
         assert!(!r["host"].as_str().unwrap().is_empty());
         assert!(r["finished_at"].as_str().unwrap() >= r["started_at"].as_str().unwrap());
     }

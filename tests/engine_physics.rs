@@ -188,7 +188,7 @@ fn paper_in(
 /// impulse is what `momentum_drift_rel` shows (the paper case: the jet pushes the block into
 /// its walls). Plane strain: the r–z scheme's pair forces are not antisymmetric in the ring
 /// masses, so its axial momentum balance closes only to its truncation error (measured on the
-/// round paper case to 1 µs: 1.2e-2 of Σ m|v|).
+/// round paper case to 1 µs: 1.2e-2 of Σ m|v|; bound 2.5e-2).
 #[test]
 fn momentum_balance_closes_with_the_wall_impulse_apart() {
     let r = common::run(&paper_in(Geometry::Plane, 885.0, 0.2, 1.0));
@@ -196,7 +196,7 @@ fn momentum_balance_closes_with_the_wall_impulse_apart() {
     let drift = round.run.free_body_momentum_drift_rel.expect("recorded");
     eprintln!("round jet: free-body axial momentum drift {drift:e}");
     assert!(
-        drift < 0.05,
+        drift < 2.5e-2,
         "round jet: free-body momentum drift {drift:e}"
     );
     let free = r.run.free_body_momentum_drift_rel.expect("recorded");
@@ -239,11 +239,11 @@ fn one_and_two_threads_agree_bit_for_bit() {
 
 /// Verification 6: the paper case at 885 m/s runs to 4.2 µs with finite, physically sensible
 /// measurements; at 10 m/s nothing fails. Slot jet (the default) and round jet; energy never
-/// grows beyond 1e-6 in plane strain, 1e-3 in r–z (measured 1.1e-4: the cylindrical scheme is
+/// grows beyond 1e-6 in plane strain, 3e-4 in r–z (measured 1.1e-4: the cylindrical scheme is
 /// conservative only to its truncation error).
 #[test]
 fn paper_case_885_and_10_m_s() {
-    for (geometry, growth) in [(Geometry::Axisymmetric, 1e-3), (Geometry::Plane, 1e-6)] {
+    for (geometry, growth) in [(Geometry::Axisymmetric, 3e-4), (Geometry::Plane, 1e-6)] {
         paper_case_in(geometry, growth);
     }
 }

@@ -267,12 +267,6 @@ pub enum Geometry {
     Axisymmetric,
 }
 
-impl Geometry {
-    pub fn is_plane(&self) -> bool {
-        *self == Geometry::Plane
-    }
-}
-
 /// When t = 0 is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
