@@ -74,6 +74,10 @@ pub struct Monitor<'a> {
     /// Target particles in the rock contact window (reference configuration), each with the
     /// fraction of its lattice cell inside the window.
     rock_window: Vec<(usize, f64)>,
+    /// The rock window's surface layer (reference cell touching the target's surface), each
+    /// with its cell's share across the window's width: their mean vertical displacement is
+    /// the surface's under the jet, which the water window follows.
+    surface_layer: Vec<(usize, f64)>,
     history: Vec<HistoryRow>,
     probes: Vec<ProbeHistory>,
     e0: Option<f64>,
@@ -163,6 +167,13 @@ impl<'a> Monitor<'a> {
             }
             None => Vec::new(),
         };
+        let surface_layer = match &scene.impact {
+            Some(imp) => {
+                let a = imp.half_width;
+                surface_layer_of(props, &rock_window, imp.axis_x, a, imp.surface_y)
+            }
+            None => Vec::new(),
+        };
         let probes = scene
             .probes
             .iter()
@@ -195,6 +206,7 @@ impl<'a> Monitor<'a> {
             strain: Peak::default(),
             zone,
             rock_window,
+            surface_layer,
             history: Vec::new(),
             probes,
             e0: None,
@@ -359,9 +371,24 @@ impl<'a> Monitor<'a> {
         };
         let rock_p = mean(&mut self.rock_window.iter().copied(), &|i| d.p[i]);
         let rock_syy = mean(&mut self.rock_window.iter().copied(), &|i| -d.sigma_yy[i]);
+        // The water window rides on the rock's surface under the jet, so it holds the water
+        // at the contact however far the surface has moved (at 2000 m/s the rock's surface
+        // outruns a window fixed in space while the water's shock climbs at 505 m/s).
+        let lift = {
+            let (mut w, mut sum) = (0.0, 0.0);
+            for &(i, frac) in &self.surface_layer {
+                w += frac;
+                sum += frac * (s.y[i] - props.y0[i]);
+            }
+            if w > 0.0 {
+                sum / w
+            } else {
+                0.0
+            }
+        };
         let water_rect = Rect {
             x: xs,
-            y: [imp.surface_y, imp.surface_y + a],
+            y: [imp.surface_y + lift, imp.surface_y + lift + a],
         };
         let water_p = imp.impactor.and_then(|w| {
             mean(
@@ -536,6 +563,32 @@ impl<'a> Monitor<'a> {
             snapshots: self.snapshots,
         }
     }
+}
+
+/// The members of the rock window whose reference cell reaches the surface `surface`, each
+/// with the fraction of its cell inside the window's width `axis ± a/2`.
+fn surface_layer_of(
+    props: &Props,
+    window: &[(usize, f64)],
+    axis: f64,
+    a: f64,
+    surface: f64,
+) -> Vec<(usize, f64)> {
+    let across = [axis - 0.5 * a, axis + 0.5 * a];
+    window
+        .iter()
+        .filter(|&&(i, _)| {
+            props.y0[i] + 0.5 * props.spacing[i] > surface - FRACTION_ROUND_OFF * props.spacing[i]
+        })
+        .map(|&(i, _)| {
+            let r = Rect {
+                x: across,
+                y: [f64::NEG_INFINITY, f64::INFINITY],
+            };
+            (i, r.cell_fraction(props.x0[i], 0.0, props.spacing[i]))
+        })
+        .filter(|&(_, f)| f > FRACTION_ROUND_OFF)
+        .collect()
 }
 
 /// Cell fractions below this are round-off of a cell edge lying on a window's edge.

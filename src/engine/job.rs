@@ -339,7 +339,8 @@ pub struct Metrics {
     pub peak_rock_compressive_syy_pa: Option<f64>,
     pub peak_rock_compressive_syy_time_us: Option<f64>,
     /// Peak over time of the mean pressure of impactor particles in the water contact window
-    /// (now within a/2 of the axis and within a above the surface), volume-weighted.
+    /// (now within a/2 of the axis and within a above the rock's surface as it is now: the
+    /// window rides on the mean displacement of the rock window's top layer), volume-weighted.
     pub peak_water_pressure_pa: Option<f64>,
     pub peak_water_pressure_time_us: Option<f64>,
     /// Peak over time of the volume-weighted mean von Mises equivalent strain rate
