@@ -370,27 +370,39 @@ fn oblique_p_and_s_trains_at_30_degrees_reflect_little() {
     assert!(s <= 0.15, "S at 30° reflects {s:.4}");
 }
 
+/// The paper case's metrics at 4.2 µs (template defaults, 0.2 mm stand-off) at `v` [m/s] in a
+/// block `w` × `d` mm.
+fn paper_case(
+    v: f64,
+    geometry: jetcut::engine::scene::Geometry,
+    w: f64,
+    d: f64,
+) -> jetcut::engine::job::Metrics {
+    let mut job = common::job(
+        SceneSpec::JetOnBlock(jetcut::engine::scene::JetOnBlock {
+            jet_velocity_m_s: v,
+            standoff_mm: 0.2,
+            block_width_mm: w,
+            block_depth_mm: d,
+            geometry,
+            ..Default::default()
+        }),
+        Numerics::default(),
+        4.2,
+    );
+    job.output.final_state = false;
+    common::run(&job).metrics
+}
+
 /// The paper case as a half-space: with absorbing floor and sides, doubling the block's width
 /// and depth (22 × 10 → 44 × 20 mm) changes its cut depth and width by at most 5 % at 150, 350
 /// and 885 m/s (measured: not at all — 2.0 / 3.5 / 5.5 mm deep, 3.5 / 4.0 / 7.0 mm wide).
 #[test]
 fn doubling_the_absorbing_block_leaves_the_cut_unchanged() {
-    use jetcut::engine::scene::JetOnBlock;
+    let geometry = jetcut::engine::scene::JetOnBlock::default().geometry;
     for v in [150.0, 350.0, 885.0] {
         let cut = |w: f64, d: f64| {
-            let mut job = common::job(
-                SceneSpec::JetOnBlock(JetOnBlock {
-                    jet_velocity_m_s: v,
-                    standoff_mm: 0.2,
-                    block_width_mm: w,
-                    block_depth_mm: d,
-                    ..Default::default()
-                }),
-                Numerics::default(),
-                4.2,
-            );
-            job.output.final_state = false;
-            let m = common::run(&job).metrics;
+            let m = paper_case(v, geometry, w, d);
             (m.cut_depth_mm.unwrap(), m.cut_width_mm.unwrap())
         };
         let (d1, w1) = cut(22.0, 10.0);
@@ -400,6 +412,31 @@ fn doubling_the_absorbing_block_leaves_the_cut_unchanged() {
         assert!(d1 < 10.0, "{v} m/s: the cut reaches the floor");
         assert!((d2 / d1 - 1.0).abs() <= 0.05, "{v} m/s: depth {d1} → {d2}");
         assert!((w2 / w1 - 1.0).abs() <= 0.05, "{v} m/s: width {w1} → {w2}");
+    }
+}
+
+/// `boundary_damage` tells a block too small for a half-space from one that holds the damage.
+/// In the 22 × 10 mm block the damage reaches the boundary (measured: the round jet at
+/// 885 m/s fails the floor under the axis, D = 1; the slot jet at 150 m/s damages the sides,
+/// D = 0.975), in the 30 × 20 mm block of `studies/paper_replication.json` it does not (at
+/// most 1.8e-5, slot jet at 885 m/s), at 150 and 885 m/s, round and slot jets.
+#[test]
+fn boundary_damage_shows_whether_the_block_holds_the_damage() {
+    use jetcut::engine::scene::Geometry;
+    let run = |v: f64, geometry: Geometry, w: f64, d: f64| {
+        let m = paper_case(v, geometry, w, d);
+        eprintln!(
+            "{v} m/s {geometry:?} {w} × {d} mm: boundary damage {:?}",
+            m.boundary_damage
+        );
+        m.boundary_damage.expect("an impact scene measures it")
+    };
+    assert!(run(885.0, Geometry::Axisymmetric, 22.0, 10.0) > 0.5);
+    assert!(run(150.0, Geometry::Plane, 22.0, 10.0) > 0.5);
+    for v in [150.0, 885.0] {
+        for g in [Geometry::Axisymmetric, Geometry::Plane] {
+            assert!(run(v, g, 30.0, 20.0) < 0.01, "{v} m/s {g:?}");
+        }
     }
 }
 

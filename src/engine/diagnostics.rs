@@ -532,6 +532,12 @@ impl<'a> Monitor<'a> {
             metrics.cut_width_mm = Some(c.width / MM);
             metrics.damaged_area_mm2 = Some(c.area / (MM * MM));
             metrics.failed_particles = Some(c.failed);
+            metrics.boundary_damage = Some(boundary_damage(
+                parts,
+                imp.target,
+                self.scene.periodic.is_some(),
+                self.scheme.is_axisymmetric(),
+            ));
         }
         let e0 = self.e0.unwrap_or(0.0);
         let [ke, int, ela, total] = self.last_energy;
@@ -589,6 +595,31 @@ fn surface_layer_of(
         })
         .filter(|&(_, f)| f > FRACTION_ROUND_OFF)
         .collect()
+}
+
+/// The largest damage among the target's particles whose reference centre lies within two
+/// spacings of its reference extent's floor or sides (see [`Metrics::boundary_damage`]); the
+/// sides are left out when the scene is periodic in x, the axis side (r = 0) in r–z.
+fn boundary_damage(parts: &Particles, target: usize, periodic: bool, axisymmetric: bool) -> f64 {
+    let p = &parts.props;
+    let of_target = || (0..p.len()).filter(|&i| p.body[i] as usize == target);
+    let edge = |f: fn(f64, f64) -> f64, side: f64, pos: &[f64]| {
+        of_target()
+            .map(|i| pos[i] + side * 0.5 * p.spacing[i])
+            .fold(f64::NAN, f)
+    };
+    let floor = edge(f64::min, -1.0, &p.y0);
+    let left = edge(f64::min, -1.0, &p.x0);
+    let right = edge(f64::max, 1.0, &p.x0);
+    of_target()
+        .filter(|&i| {
+            let layer = 2.0 * p.spacing[i];
+            p.y0[i] < floor + layer
+                || (!periodic && p.x0[i] > right - layer)
+                || (!periodic && !axisymmetric && p.x0[i] < left + layer)
+        })
+        .map(|i| parts.damage[i])
+        .fold(0.0, f64::max)
 }
 
 /// Cell fractions below this are round-off of a cell edge lying on a window's edge.

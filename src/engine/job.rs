@@ -348,6 +348,12 @@ pub struct Metrics {
     /// the half-width + h of the axis and within two half-widths of the surface) [1/s].
     pub peak_strain_rate_1_s: Option<f64>,
     pub peak_strain_rate_time_us: Option<f64>,
+    /// The largest damage D (0–1) at the end among the target particles of its floor and
+    /// sides: the two outer rows and columns of its reference configuration, except its top
+    /// (the impact face), the axis of an axisymmetric scene and periodic sides. A value
+    /// above 0.01 means the damage has reached the domain's boundary, so the block is too
+    /// small to stand for a half-space (the report warns).
+    pub boundary_damage: Option<f64>,
 }
 
 /// Energy budget [J per metre of depth; in an axisymmetric scene J, the whole solid of

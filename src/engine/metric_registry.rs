@@ -43,7 +43,7 @@ pub struct MetricDef {
 }
 
 /// The stored metrics, in the order of the report's run table.
-pub const METRICS: [MetricDef; 8] = [
+pub const METRICS: [MetricDef; 9] = [
     MetricDef {
         name: "cut_depth_mm",
         label: "cut depth [mm]",
@@ -100,6 +100,13 @@ pub const METRICS: [MetricDef; 8] = [
         convergence: true,
         value: |m| m.peak_strain_rate_1_s,
     },
+    MetricDef {
+        name: "boundary_damage",
+        label: "damage on the floor and sides",
+        kind: MetricKind::Real,
+        convergence: false,
+        value: |m| m.boundary_damage,
+    },
 ];
 
 /// The metric of a column name.
@@ -124,10 +131,15 @@ mod tests {
             peak_rock_compressive_syy_pa: Some(6.0),
             peak_water_pressure_pa: Some(7.0),
             peak_strain_rate_1_s: Some(8.0),
+            boundary_damage: Some(0.5),
             ..Default::default()
         };
         let json = serde_json::to_value(&m).unwrap();
-        let schema = include_str!("../../migrations/0001_init.sql");
+        let schema = [
+            include_str!("../../migrations/0001_init.sql"),
+            include_str!("../../migrations/0003_boundary_damage.sql"),
+        ]
+        .concat();
         for d in &METRICS {
             assert_eq!(
                 json[d.name].as_f64(),
@@ -136,7 +148,8 @@ mod tests {
                 d.name
             );
             let declares = |l: &str| {
-                let mut w = l.split_whitespace().map(|t| t.trim_end_matches(','));
+                let l = l.trim().trim_start_matches("ALTER TABLE runs ADD COLUMN ");
+                let mut w = l.split_whitespace().map(|t| t.trim_end_matches([',', ';']));
                 (w.next(), w.next()) == (Some(d.name), Some(d.kind.sql_type()))
             };
             assert!(

@@ -16,6 +16,10 @@ use rusqlite::Connection;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// Damage above this in a target's outer layers means it has reached the domain's boundary
+/// (`Metrics::boundary_damage`).
+const BOUNDARY_DAMAGE: f64 = 0.01;
+
 struct Ctx<'a> {
     conn: &'a Connection,
     dir: &'a Path,
@@ -349,6 +353,23 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             },
             "Cut depth and width against jet velocity.",
         )?;
+        // A block that stands for a half-space must hold the damage.
+        let reached: Vec<String> = g
+            .iter()
+            .filter(|r| {
+                r.metric("boundary_damage")
+                    .is_some_and(|d| d > BOUNDARY_DAMAGE)
+            })
+            .filter_map(|r| r.velocity_m_s.map(fmt_num))
+            .collect();
+        if !reached.is_empty() {
+            cx.doc.warn(format!(
+                "the damage reaches the block's floor or sides (D > {BOUNDARY_DAMAGE} in its two outer \
+                 layers) at {} m/s: the block is too small to stand for a half-space there, so \
+                 its boundaries may shape the cut; enlarge `block_width_mm` / `block_depth_mm`",
+                reached.join(", ")
+            ));
+        }
         // Threshold: bracket and fit over the damaged runs.
         let undamaged = g
             .iter()
@@ -531,6 +552,25 @@ fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
         vs.join(", "),
         models.into_iter().collect::<Vec<_>>().join("; ")
     );
+    let worst = off
+        .iter()
+        .filter_map(|r| r.metric("boundary_damage"))
+        .fold(f64::NAN, f64::max);
+    if !worst.is_nan() {
+        text.push_str(&if worst <= BOUNDARY_DAMAGE {
+            format!(
+                " In every one the damage stays inside the block (largest damage on its floor and \
+                 sides {}), so its boundaries do not shape the cut.",
+                fmt_num(worst)
+            )
+        } else {
+            format!(
+                " In some the damage reaches the block's floor or sides (up to D = {}), so its \
+                 boundaries may shape the cut (warning above).",
+                fmt_num(worst)
+            )
+        });
+    }
     // A run's configuration without its spacings: equal for runs that differ only in them.
     let without_spacings = |run: &Run| {
         let mut c = run.config.clone();
