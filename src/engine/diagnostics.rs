@@ -78,6 +78,8 @@ pub struct Monitor<'a> {
     /// with its cell's share across the window's width: their mean vertical displacement is
     /// the surface's under the jet, which the water window follows.
     surface_layer: Vec<(usize, f64)>,
+    /// The reference top of that layer's cells [m] (the impact's `surface_y` without one).
+    surface_top: f64,
     history: Vec<HistoryRow>,
     probes: Vec<ProbeHistory>,
     e0: Option<f64>,
@@ -167,12 +169,14 @@ impl<'a> Monitor<'a> {
             }
             None => Vec::new(),
         };
-        let surface_layer = match &scene.impact {
+        let (surface_layer, surface_top) = match &scene.impact {
             Some(imp) => {
-                let a = imp.half_width;
-                surface_layer_of(props, &rock_window, imp.axis_x, a, imp.surface_y)
+                let (layer, top) =
+                    surface_layer_of(props, &rock_window, imp.axis_x, imp.half_width);
+                let top = if layer.is_empty() { imp.surface_y } else { top };
+                (layer, top)
             }
-            None => Vec::new(),
+            None => (Vec::new(), 0.0),
         };
         let probes = scene
             .probes
@@ -207,6 +211,7 @@ impl<'a> Monitor<'a> {
             zone,
             rock_window,
             surface_layer,
+            surface_top,
             history: Vec::new(),
             probes,
             e0: None,
@@ -386,9 +391,10 @@ impl<'a> Monitor<'a> {
                 0.0
             }
         };
+        let base = self.surface_top + lift;
         let water_rect = Rect {
             x: xs,
-            y: [imp.surface_y + lift, imp.surface_y + lift + a],
+            y: [base, base + a],
         };
         let water_p = imp.impactor.and_then(|w| {
             mean(
@@ -571,21 +577,27 @@ impl<'a> Monitor<'a> {
     }
 }
 
-/// The members of the rock window whose reference cell reaches the surface `surface`, each
-/// with the fraction of its cell inside the window's width `axis ± a/2`.
+/// The members of the rock window in its top row (the cells whose top lies within half a
+/// spacing of the highest in the window), each with the fraction of its cell inside the
+/// window's width `axis ± a/2`, and that highest cell top [m].
 fn surface_layer_of(
     props: &Props,
     window: &[(usize, f64)],
     axis: f64,
     a: f64,
-    surface: f64,
-) -> Vec<(usize, f64)> {
+) -> (Vec<(usize, f64)>, f64) {
     let across = [axis - 0.5 * a, axis + 0.5 * a];
-    window
+    // The window's topmost row, whether or not the lattice's top lies exactly on `surface`
+    // (a bodies scene may put it a fraction of a spacing below): cells whose top lies within
+    // half a spacing of the highest cell top in the window.
+    let top = |i: usize| props.y0[i] + 0.5 * props.spacing[i];
+    let highest = window
         .iter()
-        .filter(|&&(i, _)| {
-            props.y0[i] + 0.5 * props.spacing[i] > surface - FRACTION_ROUND_OFF * props.spacing[i]
-        })
+        .map(|&(i, _)| top(i))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let layer = window
+        .iter()
+        .filter(|&&(i, _)| top(i) > highest - 0.5 * props.spacing[i])
         .map(|&(i, _)| {
             let r = Rect {
                 x: across,
@@ -594,7 +606,8 @@ fn surface_layer_of(
             (i, r.cell_fraction(props.x0[i], 0.0, props.spacing[i]))
         })
         .filter(|&(_, f)| f > FRACTION_ROUND_OFF)
-        .collect()
+        .collect();
+    (layer, highest)
 }
 
 /// The largest damage among the target's particles whose reference centre lies within two
@@ -619,7 +632,13 @@ fn boundary_damage(parts: &Particles, target: usize, periodic: bool, axisymmetri
                 || (!periodic && !axisymmetric && p.x0[i] < left + layer)
         })
         .map(|i| parts.damage[i])
-        .fold(0.0, f64::max)
+        .fold(0.0, |a: f64, d| {
+            if a.is_nan() || d.is_nan() {
+                f64::NAN
+            } else {
+                a.max(d)
+            }
+        })
 }
 
 /// Cell fractions below this are round-off of a cell edge lying on a window's edge.

@@ -161,7 +161,22 @@ pub fn load(conn: &Connection, study: &str) -> Result<Option<StudyData>, rusqlit
     let Some((description, file)) = head else {
         return Ok(None);
     };
-    let metrics: Vec<String> = METRICS.iter().map(|d| format!("r.{}", d.name)).collect();
+    // A store written by an older jetcut (opened read-only, so not migrated) may lack the
+    // newer metric columns: those read as not measured.
+    let columns: std::collections::HashSet<String> = conn
+        .prepare("SELECT name FROM pragma_table_info('runs')")?
+        .query_map([], |r| r.get::<_, String>(0))?
+        .collect::<Result<_, _>>()?;
+    let metrics: Vec<String> = METRICS
+        .iter()
+        .map(|d| {
+            if columns.contains(d.name) {
+                format!("r.{}", d.name)
+            } else {
+                "NULL".to_string()
+            }
+        })
+        .collect();
     let mut st = conn.prepare(&format!(
         "SELECT r.key, s.label, r.status, s.params_json, r.config_json, r.scene, r.velocity_m_s,
                 r.rock_dx_mm, r.water_dx_mm, r.eos, r.coupling, r.end_time_us,

@@ -191,6 +191,31 @@ pub fn all(
     let df = data::frame(runs).map_err(pe)?;
     let t = table_from_frame("runs", &df)?;
     cx.doc.table(t);
+    let reached: Vec<String> = runs
+        .iter()
+        .filter_map(|r| {
+            let d = r.metric("boundary_damage")?;
+            (d > BOUNDARY_DAMAGE).then(|| {
+                format!(
+                    "{} ({}, D = {})",
+                    &r.key[..r.key.len().min(12)],
+                    r.label,
+                    fmt_num(d)
+                )
+            })
+        })
+        .collect();
+    if !reached.is_empty() {
+        cx.doc.warn(format!(
+            "in {} of {} runs the damage reaches the target's floor or sides (D > {BOUNDARY_DAMAGE} in \
+             its two outer layers): {}. There the target is too small to stand for a half-space, so \
+             its boundaries may shape the cut (for `jet_on_block`: enlarge `block_width_mm`, \
+             `block_depth_mm`)",
+            reached.len(),
+            runs.len(),
+            reached.join("; ")
+        ));
+    }
 
     velocity_sweep(&mut cx, runs)?;
     geometry_comparison(&mut cx, runs);
@@ -366,7 +391,8 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             cx.doc.warn(format!(
                 "the damage reaches the block's floor or sides (D > {BOUNDARY_DAMAGE} in its two outer \
                  layers) at {} m/s: the block is too small to stand for a half-space there, so \
-                 its boundaries may shape the cut; enlarge `block_width_mm` / `block_depth_mm`",
+                 its boundaries may shape the cut (for `jet_on_block`: enlarge `block_width_mm`, \
+                 `block_depth_mm`)",
                 reached.join(", ")
             ));
         }
@@ -601,6 +627,14 @@ fn table5_differences(cx: &mut Ctx, g: &[&Run], all: &[Run]) {
                 "not converged at the paper's spacing"
             } else {
                 "the same within 5 %"
+            };
+            let verdict = match o.metric("boundary_damage") {
+                Some(d) if d > BOUNDARY_DAMAGE => format!(
+                    "{verdict} (in the finer run the damage reaches the block's floor or sides, \
+                     D = {})",
+                    fmt_num(d)
+                ),
+                _ => verdict.to_string(),
             };
             text.push_str(&format!(
                 " At {} m/s the cut is {} mm deep and {} mm wide at rock spacing {} mm against {} \
