@@ -704,6 +704,45 @@ fn shards_with_missing_columns_wrong_types_or_bad_keys_are_refused() {
     }
 }
 
+/// A shard an older jetcut wrote (schema version 2: no `boundary_damage` column) is brought to
+/// this schema and merged, its runs kept with the new metric not measured; a report reads such
+/// a store as it is (read-only, not migrated).
+#[test]
+fn an_older_jetcuts_shard_is_upgraded_and_merged_and_its_store_reported() {
+    let d = tempfile::tempdir().unwrap();
+    let shard = store_with(d.path(), "old", true);
+    exec(
+        &shard,
+        "ALTER TABLE runs DROP COLUMN boundary_damage; PRAGMA user_version = 2;",
+    );
+    let out = d.path().join("reports");
+    let o = jetcut(&["report", "old", "--db", s(&shard), "--out", s(&out)]);
+    assert!(o.status.success(), "{}", text(&o));
+    let version = |db: &Path| -> i64 {
+        rusqlite::Connection::open(db)
+            .unwrap()
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .unwrap()
+    };
+    assert_eq!(version(&shard), 2, "a report changed the store");
+    let target = d.path().join("main.sqlite");
+    let o = jetcut(&["merge", s(&shard), "--db", s(&target)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("older jetcut"), "{}", text(&o));
+    let c = rusqlite::Connection::open(&target).unwrap();
+    let (n, measured): (i64, i64) = c
+        .query_row(
+            "SELECT count(*), count(boundary_damage) FROM runs",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .unwrap();
+    assert!(
+        n > 0 && measured == 0,
+        "{n} runs, {measured} with boundary_damage"
+    );
+}
+
 #[test]
 fn special_store_names_are_plain_files_and_reports_skip_what_they_cannot_name() {
     let d = tempfile::tempdir().unwrap();

@@ -61,6 +61,20 @@ pub fn run(a: Args) -> CliResult {
             checked.push(None);
             continue;
         }
+        match Store::upgrade_shard(f) {
+            Ok(Some(v)) => eprintln!(
+                "  {}: written by an older jetcut (schema version {v}): brought to version {} (columns added, nothing changed)",
+                f.display(),
+                crate::store::SCHEMA_VERSION
+            ),
+            Ok(None) => {}
+            Err(e) => {
+                return Err(CliError::BadInput(format!(
+                    "{e}\nnothing merged; {} left as it was",
+                    a.db.display()
+                )));
+            }
+        }
         match Store::check_shard(f) {
             Ok(c) => checked.push(Some(c)),
             Err(e) => {

@@ -584,6 +584,26 @@ impl Store {
         Ok(conn)
     }
 
+    /// Bring a shard an older jetcut wrote (schema version 2 ≤ v < this one's) to this
+    /// schema by applying the missing migrations, which only add columns (their values
+    /// read as not measured); nothing stored changes. Returns the version it had when it
+    /// was upgraded, None when it needed nothing (or is no store this can upgrade: the check
+    /// that follows refuses those).
+    pub fn upgrade_shard(path: &Path) -> Result<Option<i64>, StoreError> {
+        let version: i64 = match Store::open_read_only(path) {
+            Ok(ro) => ro
+                .pragma_query_value(None, "user_version", |r| r.get(0))
+                .map_err(sql_err(path))?,
+            Err(_) => return Ok(None),
+        };
+        if !(2..SCHEMA_VERSION).contains(&version) {
+            return Ok(None);
+        }
+        // A shard is written with a rollback journal (it may sit on a network filesystem).
+        Store::open_with(path, Journal::Delete)?;
+        Ok(Some(version))
+    }
+
     /// Check that `path` is a store this jetcut can merge: a jetcut store (read-only open:
     /// schema present, names valid) of exactly this binary's schema version, its tables plain
     /// tables with every column of this schema, each value of its declared type, every job
@@ -598,7 +618,7 @@ impl Store {
             return Err(StoreError::Open {
                 path: path.display().to_string(),
                 message: format!(
-                    "shard schema version {version}, this jetcut's is {SCHEMA_VERSION}: merge with the jetcut that wrote it"
+                    "shard schema version {version}, this jetcut's is {SCHEMA_VERSION}: merge with a jetcut of its version or newer"
                 ),
             });
         }
