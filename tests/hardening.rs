@@ -713,7 +713,8 @@ fn an_older_jetcuts_shard_is_upgraded_and_merged_and_its_store_reported() {
     let shard = store_with(d.path(), "old", true);
     exec(
         &shard,
-        "ALTER TABLE runs DROP COLUMN boundary_damage; PRAGMA user_version = 2;",
+        "ALTER TABLE runs DROP COLUMN boundary_damage; \
+         ALTER TABLE runs DROP COLUMN damage_depth_mm; PRAGMA user_version = 2;",
     );
     let out = d.path().join("reports");
     let o = jetcut(&["report", "old", "--db", s(&shard), "--out", s(&out)]);

@@ -533,11 +533,21 @@ impl<'a> Monitor<'a> {
                 &seeds,
                 imp.surface_y,
                 self.scheme.is_axisymmetric(),
+                1.0,
             );
             metrics.cut_depth_mm = Some(c.depth / MM);
             metrics.cut_width_mm = Some(c.width / MM);
             metrics.damaged_area_mm2 = Some(c.area / (MM * MM));
             metrics.failed_particles = Some(c.failed);
+            let zone = cut(
+                parts,
+                imp.target,
+                &seeds,
+                imp.surface_y,
+                self.scheme.is_axisymmetric(),
+                DAMAGE_ZONE,
+            );
+            metrics.damage_depth_mm = Some(zone.depth / MM);
             metrics.boundary_damage = Some(boundary_damage(
                 parts,
                 imp.target,
@@ -641,6 +651,9 @@ fn boundary_damage(parts: &Particles, target: usize, periodic: bool, axisymmetri
         })
 }
 
+/// Damage from which a particle counts to the damage zone (`Metrics::damage_depth_mm`).
+pub const DAMAGE_ZONE: f64 = 0.5;
+
 /// Cell fractions below this are round-off of a cell edge lying on a window's edge.
 const FRACTION_ROUND_OFF: f64 = 1e-9;
 
@@ -672,10 +685,17 @@ struct Cut {
 /// Failed target particles connected to a failed particle of the impact zone, measured in
 /// the reference configuration (see [`Metrics::cut_depth_mm`]); in r–z (`axisymmetric`) the
 /// width is the diameter `2 max(r0 + Δx/2)`.
-fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64, axisymmetric: bool) -> Cut {
+fn cut(
+    parts: &Particles,
+    target: usize,
+    zone: &[usize],
+    surface: f64,
+    axisymmetric: bool,
+    min_damage: f64,
+) -> Cut {
     let p = &parts.props;
     let failed: Vec<usize> = (0..p.len())
-        .filter(|&i| p.body[i] as usize == target && parts.damage[i] >= 1.0)
+        .filter(|&i| p.body[i] as usize == target && parts.damage[i] >= min_damage)
         .collect();
     let area: f64 = failed.iter().map(|&i| p.spacing[i] * p.spacing[i]).sum();
     let mut out = Cut {
@@ -694,7 +714,7 @@ fn cut(parts: &Particles, target: usize, zone: &[usize], surface: f64, axisymmet
     let mut queue: VecDeque<usize> = zone
         .iter()
         .copied()
-        .filter(|&i| parts.damage[i] >= 1.0)
+        .filter(|&i| parts.damage[i] >= min_damage)
         .collect();
     for &i in &queue {
         seen.insert(i);

@@ -354,6 +354,11 @@ pub struct Metrics {
     /// above 0.01 means the damage has reached the domain's boundary, so the block is too
     /// small to stand for a half-space (the report warns).
     pub boundary_damage: Option<f64>,
+    /// Depth of the damage zone: as `cut_depth_mm`, for the target particles damaged to
+    /// D ≥ 0.5 (more than half of the particle's volume cracked, in the Grady–Kipp reading of
+    /// D) connected to such a particle of the impact zone. Under refinement this depth
+    /// converges where the cut's (D = 1) does not. 0 without such damage.
+    pub damage_depth_mm: Option<f64>,
 }
 
 /// Energy budget [J per metre of depth; in an axisymmetric scene J, the whole solid of

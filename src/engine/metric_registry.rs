@@ -43,7 +43,7 @@ pub struct MetricDef {
 }
 
 /// The stored metrics, in the order of the report's run table.
-pub const METRICS: [MetricDef; 9] = [
+pub const METRICS: [MetricDef; 10] = [
     MetricDef {
         name: "cut_depth_mm",
         label: "cut depth [mm]",
@@ -57,6 +57,13 @@ pub const METRICS: [MetricDef; 9] = [
         kind: MetricKind::Real,
         convergence: true,
         value: |m| m.cut_width_mm,
+    },
+    MetricDef {
+        name: "damage_depth_mm",
+        label: "damage zone depth (D ≥ 0.5) [mm]",
+        kind: MetricKind::Real,
+        convergence: true,
+        value: |m| m.damage_depth_mm,
     },
     MetricDef {
         name: "damaged_area_mm2",
@@ -132,12 +139,14 @@ mod tests {
             peak_water_pressure_pa: Some(7.0),
             peak_strain_rate_1_s: Some(8.0),
             boundary_damage: Some(0.5),
+            damage_depth_mm: Some(9.0),
             ..Default::default()
         };
         let json = serde_json::to_value(&m).unwrap();
         let schema = [
             include_str!("../../migrations/0001_init.sql"),
             include_str!("../../migrations/0003_boundary_damage.sql"),
+            include_str!("../../migrations/0004_damage_depth.sql"),
         ]
         .concat();
         for d in &METRICS {

@@ -486,6 +486,7 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
                 fmt_num(d[0])
             )),
         }
+        damage_zone_fit(cx, &tag, &g)?;
         // Paper Table 5.
         let paper_res = g.iter().all(|r| {
             close(r.rock_dx_mm, 0.25)
@@ -529,6 +530,101 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             }
         }
     }
+    Ok(())
+}
+
+/// The damage zone's depth (D ≥ 0.5, `damage_depth_mm`) against velocity with its own linear
+/// fit: the depth that converges under refinement where the cut's does not.
+fn damage_zone_fit(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportError> {
+    let pts: Vec<(f64, f64)> = g
+        .iter()
+        .filter_map(|r| Some((r.velocity_m_s?, r.metric("damage_depth_mm")?)))
+        .collect();
+    if pts.len() < 3 {
+        return Ok(());
+    }
+    let damaged: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1 > 0.0).collect();
+    let lo = pts
+        .iter()
+        .filter(|p| p.1 == 0.0)
+        .map(|p| p.0)
+        .fold(f64::NAN, |a: f64, v| if a.is_nan() { v } else { a.max(v) });
+    let hi = damaged
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::NAN, |a: f64, v| if a.is_nan() { v } else { a.min(v) });
+    let (v, d): (Vec<f64>, Vec<f64>) = damaged.iter().copied().unzip();
+    let fit = threshold_fit(&v, &d);
+    cx.doc.h(3, "Depth of the damage zone");
+    cx.doc.p(
+        "The damage zone: target particles damaged to D ≥ 0.5 connected to such a particle of \
+         the impact zone (`damage_depth_mm`). Its depth converges under refinement where the \
+         cut's (D = 1) does not (docs/physics.md); the same least-squares fit \
+         depth = a·(v − v_th) over the runs with a damage zone.",
+    );
+    let mut ft = Table::new(
+        &format!("{tag}_damage_fit"),
+        &[
+            "damaged_runs",
+            "slope_mm_per_m_s",
+            "slope_ci95",
+            "threshold_m_s",
+            "threshold_ci95",
+            "r2",
+            "largest_undamaged_m_s",
+            "smallest_damaged_m_s",
+        ],
+    );
+    ft.rows.push(vec![
+        Cell::Num(v.len() as f64),
+        fit.map(|f| f.slope).into(),
+        fit.map(|f| f.slope_ci95).into(),
+        fit.map(|f| f.threshold).into(),
+        fit.map(|f| f.threshold_ci95).into(),
+        fit.map(|f| f.line.r2).into(),
+        lo.into(),
+        hi.into(),
+    ]);
+    cx.doc.table(ft);
+    let mut series = vec![Series::new("runs", pts.clone(), Mark::LinePoints)];
+    if let Some(f) = fit {
+        if f.threshold > hi || (!lo.is_nan() && f.threshold < lo) {
+            cx.doc.warn(format!(
+                "the damage zone's fitted threshold {} m/s lies outside the bracket [{}, {}] m/s",
+                fmt_num(f.threshold),
+                fmt_num(lo),
+                fmt_num(hi)
+            ));
+        }
+        let vmax = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+        let from = f.threshold.max(0.0);
+        series.push(Series::new(
+            format!(
+                "fit: {} mm per m/s, v_th = {} m/s, R² = {}",
+                fmt_num(f.slope),
+                fmt_num(f.threshold),
+                fmt_num(f.line.r2)
+            ),
+            vec![
+                (from, f.slope * (from - f.threshold)),
+                (vmax, f.slope * (vmax - f.threshold)),
+            ],
+            Mark::Line,
+        ));
+    }
+    cx.chart(
+        &format!("{tag}_damage_depth"),
+        &Chart {
+            title: "Depth of the damage zone (D ≥ 0.5) against jet velocity".into(),
+            x_label: "jet velocity [m/s]".into(),
+            y_label: "damage zone depth [mm]".into(),
+            series,
+            log_x: false,
+            log_y: false,
+            legend: Legend::UpperLeft,
+        },
+        "Depth of the damage zone (D ≥ 0.5) against jet velocity, with its linear fit.",
+    )?;
     Ok(())
 }
 

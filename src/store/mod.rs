@@ -67,7 +67,7 @@ impl CheckedShard {
 }
 
 /// Number of migrations (the schema's `user_version` once applied).
-pub const SCHEMA_VERSION: i64 = 3;
+pub const SCHEMA_VERSION: i64 = 4;
 
 /// Run one write transaction again while SQLite answers BUSY beyond the busy timeout (a long
 /// merge holding the write lock of a shared store), waiting 50 ms, 100 ms, … up to 5 s
@@ -124,6 +124,7 @@ fn migrations() -> Migrations<'static> {
         M::up(include_str!("../../migrations/0001_init.sql")),
         M::up(include_str!("../../migrations/0002_slurm_provenance.sql")),
         M::up(include_str!("../../migrations/0003_boundary_damage.sql")),
+        M::up(include_str!("../../migrations/0004_damage_depth.sql")),
     ])
 }
 
