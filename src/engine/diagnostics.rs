@@ -74,9 +74,9 @@ pub struct Monitor<'a> {
     /// Target particles in the rock contact window (reference configuration), each with the
     /// fraction of its lattice cell inside the window.
     rock_window: Vec<(usize, f64)>,
-    /// The rock window's surface layer (reference cell touching the target's surface), each
-    /// with its cell's share across the window's width: their mean vertical displacement is
-    /// the surface's under the jet, which the water window follows.
+    /// The rock window's top row (see [`surface_layer_of`]), each with its cell's share across
+    /// the window's width: their mean vertical displacement is the surface's under the jet,
+    /// which the water window follows.
     surface_layer: Vec<(usize, f64)>,
     /// The reference top of that layer's cells [m] (the impact's `surface_y` without one).
     surface_top: f64,
@@ -597,9 +597,8 @@ fn surface_layer_of(
     a: f64,
 ) -> (Vec<(usize, f64)>, f64) {
     let across = [axis - 0.5 * a, axis + 0.5 * a];
-    // The window's topmost row, whether or not the lattice's top lies exactly on `surface`
-    // (a bodies scene may put it a fraction of a spacing below): cells whose top lies within
-    // half a spacing of the highest cell top in the window.
+    // The window's topmost row, wherever the lattice's top lies against the impact's
+    // `surface_y` (a bodies scene may put it a fraction of a spacing below).
     let top = |i: usize| props.y0[i] + 0.5 * props.spacing[i];
     let highest = window
         .iter()
@@ -682,9 +681,10 @@ struct Cut {
     failed: u64,
 }
 
-/// Failed target particles connected to a failed particle of the impact zone, measured in
-/// the reference configuration (see [`Metrics::cut_depth_mm`]); in r–z (`axisymmetric`) the
-/// width is the diameter `2 max(r0 + Δx/2)`.
+/// Target particles damaged to at least `min_damage` (1: failed, the cut; [`DAMAGE_ZONE`]: the
+/// damage zone) connected to such a particle of the impact zone, measured in the reference
+/// configuration (see [`Metrics::cut_depth_mm`]); in r–z (`axisymmetric`) the width is the
+/// diameter `2 max(r0 + Δx/2)`.
 fn cut(
     parts: &Particles,
     target: usize,
