@@ -5,7 +5,7 @@ use super::data::{self, Run, StudyData};
 use super::doc::{Cell, Doc, Table};
 use super::paper;
 use super::plot::{self, Chart, Field, Legend, Mark, Series};
-use super::stats::threshold_fit;
+use super::stats::{threshold_fit, ThresholdFit};
 use super::{fmt_num, ReportError};
 use crate::engine::material::{Fluid, Solid};
 use crate::engine::metric_registry::METRICS;
@@ -416,29 +416,7 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
             .filter_map(|r| r.metric("cut_depth_mm"))
             .collect();
         let fit = threshold_fit(&v, &d);
-        let mut ft = Table::new(
-            &format!("{tag}_fit"),
-            &[
-                "damaged_runs",
-                "slope_mm_per_m_s",
-                "slope_ci95",
-                "threshold_m_s",
-                "threshold_ci95",
-                "r2",
-                "largest_undamaged_m_s",
-                "smallest_damaged_m_s",
-            ],
-        );
-        ft.rows.push(vec![
-            Cell::Num(v.len() as f64),
-            fit.map(|f| f.slope).into(),
-            fit.map(|f| f.slope_ci95).into(),
-            fit.map(|f| f.threshold).into(),
-            fit.map(|f| f.threshold_ci95).into(),
-            fit.map(|f| f.line.r2).into(),
-            lo.into(),
-            hi.into(),
-        ]);
+        let ft = fit_table(&format!("{tag}_fit"), v.len(), fit, lo, hi);
         cx.doc.p(
             "Least-squares fit depth = a·(v − v_th) over the damaged runs (depth > 0), with 95 % \
              confidence intervals (Student t, delta method for v_th); the threshold is also \
@@ -533,6 +511,35 @@ fn velocity_sweep(cx: &mut Ctx, runs: &[Run]) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// The table of a threshold fit over `runs` damaged runs, with the bracket `lo`, `hi` (the
+/// largest velocity without damage, the smallest with it).
+fn fit_table(name: &str, runs: usize, fit: Option<ThresholdFit>, lo: f64, hi: f64) -> Table {
+    let mut ft = Table::new(
+        name,
+        &[
+            "damaged_runs",
+            "slope_mm_per_m_s",
+            "slope_ci95",
+            "threshold_m_s",
+            "threshold_ci95",
+            "r2",
+            "largest_undamaged_m_s",
+            "smallest_damaged_m_s",
+        ],
+    );
+    ft.rows.push(vec![
+        Cell::Num(runs as f64),
+        fit.map(|f| f.slope).into(),
+        fit.map(|f| f.slope_ci95).into(),
+        fit.map(|f| f.threshold).into(),
+        fit.map(|f| f.threshold_ci95).into(),
+        fit.map(|f| f.line.r2).into(),
+        lo.into(),
+        hi.into(),
+    ]);
+    ft
+}
+
 /// The damage zone's depth (D ≥ 0.5, `damage_depth_mm`) against velocity with its own linear
 /// fit: the depth that converges under refinement where the cut's does not.
 fn damage_zone_fit(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportError> {
@@ -562,29 +569,7 @@ fn damage_zone_fit(cx: &mut Ctx, tag: &str, g: &[&Run]) -> Result<(), ReportErro
          cut's (D = 1) does not (docs/physics.md); the same least-squares fit \
          depth = a·(v − v_th) over the runs with a damage zone.",
     );
-    let mut ft = Table::new(
-        &format!("{tag}_damage_fit"),
-        &[
-            "damaged_runs",
-            "slope_mm_per_m_s",
-            "slope_ci95",
-            "threshold_m_s",
-            "threshold_ci95",
-            "r2",
-            "largest_undamaged_m_s",
-            "smallest_damaged_m_s",
-        ],
-    );
-    ft.rows.push(vec![
-        Cell::Num(v.len() as f64),
-        fit.map(|f| f.slope).into(),
-        fit.map(|f| f.slope_ci95).into(),
-        fit.map(|f| f.threshold).into(),
-        fit.map(|f| f.threshold_ci95).into(),
-        fit.map(|f| f.line.r2).into(),
-        lo.into(),
-        hi.into(),
-    ]);
+    let ft = fit_table(&format!("{tag}_damage_fit"), v.len(), fit, lo, hi);
     cx.doc.table(ft);
     let mut series = vec![Series::new("runs", pts.clone(), Mark::LinePoints)];
     if let Some(f) = fit {
