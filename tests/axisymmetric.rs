@@ -10,10 +10,13 @@
 //!   the cylinder's period instead, from `(λ + 2μ) x J0(x) = 2μ J1(x)`.
 //! - A water column at rest under gravity in a rigid cup stays at rest: its density on the
 //!   axis within 1 % of ρ0 over 10⁴ steps, no particle at r < 0.
+//! - With ring-mass pairs (`numerics.rz_pairs` = `ring_mass`) all of the above (the impact
+//!   for one case per EOS), and the round paper case run to 30 µs conserves Σ m v_z to
+//!   1e-12 of Σ m|v| without energy growth.
 
 mod common;
 
-use jetcut::engine::job::{JobResult, Numerics, OutputSpec};
+use jetcut::engine::job::{JobResult, Numerics, OutputSpec, RzPairs};
 use jetcut::engine::material::{EosKind, Fluid, FluidSpec, Solid, SolidSpec};
 use jetcut::engine::oracle;
 use jetcut::engine::scene::SceneSpec;
@@ -36,7 +39,21 @@ const AXIS_MM: f64 = 1.0;
 
 /// Band-mean errors (water, rock) of a round water column on a granite cylinder at `v`,
 /// relative to the exact 1D contact pressure, bands as in `tests/plane_impact_oracle.rs`.
-fn axis_errors(eos: EosKind, v: f64, water_dx: f64, rock_dx: f64) -> (f64, f64) {
+/// The conservative r–z pairs (`numerics.rz_pairs` = `ring_mass`).
+fn ring_mass() -> Numerics {
+    Numerics {
+        rz_pairs: RzPairs::RingMass,
+        ..Default::default()
+    }
+}
+
+fn axis_errors(
+    eos: EosKind,
+    v: f64,
+    water_dx: f64,
+    rock_dx: f64,
+    numerics: Numerics,
+) -> (f64, f64) {
     let water = FluidSpec {
         eos,
         ..Default::default()
@@ -57,12 +74,20 @@ fn axis_errors(eos: EosKind, v: f64, water_dx: f64, rock_dx: f64) -> (f64, f64) 
               "shape": { "rectangle": { "x_mm": [0.0, R_MM], "y_mm": [-DEPTH_MM, 0.0] } } }
         ]
     } }));
-    let r = common::run(&common::job(s, Numerics::default(), T_US));
+    let pairs = numerics.rz_pairs;
+    let r = common::run(&common::job(s, numerics, T_US));
     let f = r.final_state.expect("final state");
     assert!(
         f.x_mm.iter().all(|&x| x > 0.0),
         "a particle crossed the axis"
     );
+    if pairs == RzPairs::RingMass {
+        assert!(
+            r.energy.max_growth_rel < 1e-9,
+            "{eos:?} {v} m/s: energy grew by {:e}",
+            r.energy.max_growth_rel
+        );
+    }
     let t = r.run.final_time_us * 1e-6;
     let p = exact.pressure_pa;
     let (wp, rs) = common::impact_bands(&f, &exact, v, t, |x| x <= AXIS_MM);
@@ -71,8 +96,8 @@ fn axis_errors(eos: EosKind, v: f64, water_dx: f64, rock_dx: f64) -> (f64, f64) 
         common::mean(&rs, "rock band"),
     );
     eprintln!(
-        "{eos:?} {v} m/s {water_dx}/{rock_dx} mm: exact {:.4} GPa, axis water {:+.2} %, rock \
-         {:+.2} %, energy growth {:.2e}",
+        "{eos:?} {v} m/s {water_dx}/{rock_dx} mm ({pairs:?}): exact {:.4} GPa, axis water \
+         {:+.2} %, rock {:+.2} %, energy growth {:.2e}",
         p / 1e9,
         e.0 * 100.0,
         e.1 * 100.0,
@@ -86,13 +111,66 @@ fn a_round_water_column_loads_the_axis_as_the_exact_plane_impact() {
     let mut failures = Vec::new();
     for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
         for v in [300.0, 885.0] {
-            let (w, r) = axis_errors(eos, v, 0.25, 0.125);
+            let (w, r) = axis_errors(eos, v, 0.25, 0.125, Numerics::default());
             if w.abs() > 0.03 || r.abs() > 0.03 {
                 failures.push(format!("{eos:?} {v} m/s: water {w:+.4}, rock {r:+.4}"));
             }
         }
     }
     assert!(failures.is_empty(), "beyond 3 %: {failures:#?}");
+}
+
+/// The same with ring-mass pairs, one case per EOS (measured: linear 300 m/s water +1.79 /
+/// rock −0.58 %, Tait 885 m/s −0.03 / +0.30 %, Mie–Grüneisen 885 m/s +0.09 / +0.25 %), and
+/// no energy growth.
+#[test]
+fn ring_mass_pairs_load_the_axis_as_the_exact_plane_impact() {
+    let mut failures = Vec::new();
+    for (eos, v) in [
+        (EosKind::Linear, 300.0),
+        (EosKind::Tait, 885.0),
+        (EosKind::MieGruneisen, 885.0),
+    ] {
+        let (w, r) = axis_errors(eos, v, 0.25, 0.125, ring_mass());
+        if w.abs() > 0.03 || r.abs() > 0.03 {
+            failures.push(format!("{eos:?} {v} m/s: water {w:+.4}, rock {r:+.4}"));
+        }
+    }
+    assert!(failures.is_empty(), "beyond 3 %: {failures:#?}");
+}
+
+/// Ring-mass pairs conserve the free bodies' axial momentum Σ m v_z to round-off and never
+/// gain energy, on the round paper case (885 m/s, the paper's spacing) run to 30 µs, where
+/// the planar-mass pairs drift by 5e-2 of Σ m|v| within 4.2 µs and trip the 5 % energy
+/// guard at 19.5 µs (measured).
+#[test]
+fn ring_mass_pairs_conserve_axial_momentum_and_energy() {
+    let job = common::job(
+        scene(json!({ "jet_on_block": { "jet_velocity_m_s": 885, "geometry": "axisymmetric" } })),
+        ring_mass(),
+        30.0,
+    );
+    let r = common::run(&job);
+    let drift = r
+        .run
+        .free_body_momentum_drift_rel
+        .expect("the scene has free bodies");
+    eprintln!(
+        "round paper case, ring mass, 30 µs: axial momentum drift {drift:.2e}, energy growth \
+         {:.2e}",
+        r.energy.max_growth_rel
+    );
+    assert!(
+        r.run.final_time_us >= 29.99,
+        "ended at {} µs",
+        r.run.final_time_us
+    );
+    assert!(drift < 1e-12, "axial momentum drift {drift:e}");
+    assert!(
+        r.energy.max_growth_rel < 1e-9,
+        "energy grew by {:e}",
+        r.energy.max_growth_rel
+    );
 }
 
 /// Bisection of a sign change of `f` in [lo, hi].
@@ -123,7 +201,14 @@ fn bessel_j(n: i32, x: f64) -> f64 {
 /// The period [µs] of the breathing of a granite disk of radius `a_mm` centred on the axis,
 /// started by a uniform expansion: the zero crossings of its projection on the mode shape
 /// (`shape(k r)`, r from the centre; weighted by each particle's mass) over three periods.
-fn measured_period(geometry: &str, dx: f64, a_mm: f64, k: f64, shape: impl Fn(f64) -> f64) -> f64 {
+fn measured_period(
+    geometry: &str,
+    numerics: Numerics,
+    dx: f64,
+    a_mm: f64,
+    k: f64,
+    shape: impl Fn(f64) -> f64,
+) -> f64 {
     let mut s = json!({ "bodies": {
         "materials": { "granite": { "solid": { "failure": "none" } } },
         "bodies": [ { "name": "ball", "material": "granite", "spacing_mm": dx,
@@ -135,7 +220,7 @@ fn measured_period(geometry: &str, dx: f64, a_mm: f64, k: f64, shape: impl Fn(f6
         s["bodies"]["geometry"] = json!("axisymmetric");
     }
     let guess = 2.0 * std::f64::consts::PI / (k * 5000.0) * 1e6;
-    let mut job = common::job(scene(s), Numerics::default(), 3.2 * guess);
+    let mut job = common::job(scene(s), numerics, 3.2 * guess);
     job.output = OutputSpec {
         snapshot_interval_us: Some(guess / 60.0),
         final_state: false,
@@ -189,8 +274,20 @@ fn a_granite_sphere_breathes_with_lambs_period_and_a_plane_disk_with_the_cylinde
         2.5,
     );
     let j1s = |z: f64| z.sin() / (z * z) - z.cos() / z;
-    let sphere = measured_period("axisymmetric", 0.2, a_mm, k_of(xs), j1s);
-    let disk = measured_period("plane", 0.2, a_mm, k_of(xc), |z| bessel_j(1, z));
+    let sphere = measured_period(
+        "axisymmetric",
+        Numerics::default(),
+        0.2,
+        a_mm,
+        k_of(xs),
+        j1s,
+    );
+    let disk = measured_period("plane", Numerics::default(), 0.2, a_mm, k_of(xc), |z| {
+        bessel_j(1, z)
+    });
+    // Ring-mass pairs (measured +2.37 %).
+    let ring = measured_period("axisymmetric", ring_mass(), 0.2, a_mm, k_of(xs), j1s);
+    let er = ring / period(xs) - 1.0;
     let (es, ec) = (sphere / period(xs) - 1.0, disk / period(xc) - 1.0);
     eprintln!(
         "sphere: Lamb {:.4} µs, measured {sphere:.4} µs ({:+.2} %); plane disk: {:.4} µs, \
@@ -200,7 +297,16 @@ fn a_granite_sphere_breathes_with_lambs_period_and_a_plane_disk_with_the_cylinde
         period(xc),
         ec * 100.0
     );
+    eprintln!(
+        "sphere with ring-mass pairs: {ring:.4} µs ({:+.2} %)",
+        er * 100.0
+    );
     assert!(es.abs() < 0.03, "sphere period off by {:+.2} %", es * 100.0);
+    assert!(
+        er.abs() < 0.03,
+        "ring-mass sphere period off by {:+.2} %",
+        er * 100.0
+    );
     assert!(ec.abs() < 0.03, "disk period off by {:+.2} %", ec * 100.0);
     // The two geometries are told apart: the sphere is 19 % quicker.
     assert!(sphere < 0.9 * disk, "{sphere} vs {disk}");
@@ -208,6 +314,11 @@ fn a_granite_sphere_breathes_with_lambs_period_and_a_plane_disk_with_the_cylinde
 
 #[test]
 fn a_water_column_at_rest_in_a_cup_stays_at_rest() {
+    cup(Numerics::default());
+    cup(ring_mass());
+}
+
+fn cup(numerics: Numerics) {
     let s = scene(json!({ "bodies": {
         "geometry": "axisymmetric",
         "materials": { "water": { "fluid": {} } },
@@ -222,7 +333,7 @@ fn a_water_column_at_rest_in_a_cup_stays_at_rest() {
         "gravity_m_s2": [0.0, -9.81],
         "time_origin": "start"
     } }));
-    let mut job = common::job(s, Numerics::default(), 1.0);
+    let mut job = common::job(s, numerics, 1.0);
     // 10⁴ steps: Δt = 0.2 h/c at h = 0.375 mm, c ≈ 1466 m/s.
     job.end_time_us = 1.05e4 * 0.2 * 0.375e-3 / 1466.0 * 1e6;
     let r = common::run(&job);
@@ -256,16 +367,18 @@ fn a_water_column_at_rest_in_a_cup_stays_at_rest() {
 /// pairs are summed after each particle's ordinary ones, in the cell list's order).
 #[test]
 fn a_round_jet_is_bit_identical_for_any_thread_count() {
-    let job = common::job(
-        scene(json!({ "jet_on_block": {
-            "jet_velocity_m_s": 885, "standoff_mm": 0.2, "geometry": "axisymmetric" } })),
-        Numerics::default(),
-        1.0,
-    );
-    let go = |n: usize| common::run_on_threads(&job, n).0;
-    let one = go(1);
-    for n in [2, 3] {
-        assert!(go(n) == one, "results differ between 1 and {n} threads");
+    for numerics in [Numerics::default(), ring_mass()] {
+        let job = common::job(
+            scene(json!({ "jet_on_block": {
+                "jet_velocity_m_s": 885, "standoff_mm": 0.2, "geometry": "axisymmetric" } })),
+            numerics,
+            1.0,
+        );
+        let go = |n: usize| common::run_on_threads(&job, n).0;
+        let one = go(1);
+        for n in [2, 3] {
+            assert!(go(n) == one, "results differ between 1 and {n} threads");
+        }
     }
 }
 

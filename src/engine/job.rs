@@ -47,6 +47,28 @@ pub enum ViscosityExpansion {
     All,
 }
 
+/// How the pair terms of an axisymmetric (r–z) scene weight a pair (see
+/// `engine::scheme::Scheme::with_geometry`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RzPairs {
+    /// Petschek & Libersky (1993): the pairs sum with the planar masses `m_j/(2π r_j)`;
+    /// exact for linear fields up to the axis, axial momentum conserved only to the
+    /// truncation error.
+    #[default]
+    PlanarMass,
+    /// Ring-mass symmetric pairs: `m_j (w_i X_i + w_j X_j)` with `w = 1/(2π r̃)`, r̃ the
+    /// lattice-smoothed radius (after García-Senz et al. 2009), and hoop terms that share one
+    /// factor between force and strain rate: axial momentum and energy conserved to round-off.
+    RingMass,
+}
+
+impl RzPairs {
+    pub fn is_planar_mass(&self) -> bool {
+        *self == RzPairs::PlanarMass
+    }
+}
+
 /// Numerical settings. Defaults are the paper's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -95,6 +117,10 @@ pub struct Numerics {
     /// Steps between the periodic stability guards (domain, walls, interpenetration,
     /// clumping, energy growth; see `engine::guards`). Default 10.
     pub guard_every_steps: u64,
+    /// Pair weighting in axisymmetric scenes: `planar_mass` (default) or `ring_mass`
+    /// (conservative; `engine::scheme::Scheme::with_geometry`). Ignored in plane scenes.
+    #[serde(skip_serializing_if = "RzPairs::is_planar_mass")]
+    pub rz_pairs: RzPairs,
     /// Largest relative growth of total energy before the job is stopped as unstable.
     /// Default 0.05.
     pub max_energy_growth: f64,
@@ -122,6 +148,7 @@ impl Default for Numerics {
             skip_quiescent: true,
             vector_lanes: true,
             guard_every_steps: 10,
+            rz_pairs: RzPairs::PlanarMass,
             max_energy_growth: 0.05,
             max_flight_us: 1000.0,
         }

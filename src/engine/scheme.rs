@@ -77,6 +77,8 @@ pub struct Scheme {
     strength: Vec<bool>,
     /// r–z geometry ([`Scheme::with_geometry`]).
     axisymmetric: bool,
+    /// `numerics.rz_pairs` is `ring_mass` (acts in axisymmetric scenes only).
+    ring_mass: bool,
 }
 
 impl Scheme {
@@ -209,6 +211,7 @@ impl Scheme {
             absorbing: Vec::new(),
             strength,
             axisymmetric: false,
+            ring_mass: num.rz_pairs == super::job::RzPairs::RingMass,
         }
     }
 
@@ -243,14 +246,40 @@ impl Scheme {
     /// mirror images (−r_j, z_j) of its neighbours and of itself, v_r and the rz components
     /// reversed, which completes its kernel there. The artificial viscosity acts in the r–z
     /// plane only.
+    ///
+    /// With `numerics.rz_pairs` = `ring_mass` the pairs are symmetric in the ring masses
+    /// instead, so that Σ m v_z and the energy are conserved to round-off (after García-Senz,
+    /// Relaño, Cabezón & Bravo 2009, MNRAS 392, 346; docs/axisymmetric_near_axis.md). With
+    /// w = 1/(2π r̃), r̃ the smoothed radius ([`Scheme::ring_radii`]):
+    ///
+    /// - momentum `a_i = Σ_j m_j (w_i σ_i/ρ_i² + w_j σ_j/ρ_j²)·∇W_ij − σ_θθ,i Γ_i/ρ_i ê_r`
+    ///   (across materials `(w_i σ_i + w_j σ_j)/(ρ_i ρ_j)`), viscosity and artificial
+    ///   stress with the weights `(w_i + w_j)/2` and `w_i R_i + w_j R_j`;
+    /// - continuity `Dρ_i/Dt = w_i Σ_j m_j v_ij·∇W_ij − ρ_i Γ_i v_r,i`, the velocity
+    ///   gradient `−w_i Σ_j (m_j/ρ_j) v_ij ⊗ ∇W_ij`, `ε̇_θθ = Γ_i v_r,i`;
+    /// - `Γ_i = ρ_i Σ_j μ_j [(r_j − r_i)/(r̃_i ρ_i²) + (f1_j − f1_i)/ρ_j²] ∂W_ij/∂r_i`
+    ///   (μ = m/(2π r), f1 = r/r̃; across materials `[(r_j − r_i)/r̃_i + f1_j − f1_i]/(ρ_i ρ_j)`):
+    ///   the pairs' own radial sum of a unit isotropic stress less the kernel's partition
+    ///   defect, where a free surface's traction lives (`Acc::hoop`); → 1/r. One Γ in force
+    ///   and strain rate, so the hoop work is stored exactly.
     pub fn with_geometry(mut self, geometry: super::scene::Geometry) -> Scheme {
         self.axisymmetric = geometry == super::scene::Geometry::Axisymmetric;
         if self.axisymmetric {
-            self.term_names.push(
-                "geometry: axisymmetric (petschek_libersky_1993 hoop terms, mirror axis)".into(),
-            );
+            self.term_names.push(if self.ring_mass {
+                "geometry: axisymmetric (ring_mass pairs, garcia_senz_2009 smoothed radius, \
+                 mirror axis)"
+                    .into()
+            } else {
+                "geometry: axisymmetric (petschek_libersky_1993 hoop terms, mirror axis)".into()
+            });
         }
         self
+    }
+
+    /// Whether the pairs are ring-mass symmetric (an axisymmetric scene with
+    /// `numerics.rz_pairs` = `ring_mass`).
+    pub fn is_ring_mass(&self) -> bool {
+        self.axisymmetric && self.ring_mass
     }
 
     /// Whether the scene is axisymmetric (r–z).
@@ -277,6 +306,11 @@ impl Scheme {
         let n = s.len();
         d.resize(n);
         let props = &parts.props;
+        if self.is_ring_mass() {
+            resize_zeroed(&mut d.inv_r_tilde, n, 0.0);
+            resize_zeroed(&mut d.f1, n, 0.0);
+            // Filled by `ring_radii` (it needs the grid).
+        }
         if self.axisymmetric {
             resize_zeroed(&mut d.pair_mass, n, 0.0);
             let two_pi = 2.0 * std::f64::consts::PI;
@@ -455,6 +489,53 @@ impl Scheme {
     }
 
     /// Interface ghost stresses of fluid particles (eqs. 14–16), when the coupling needs them.
+    /// Ring-mass r–z: each particle's smoothed radius r̃ as the lattice itself gives it, the
+    /// ratio of the axial first moments `Σ_j V_j |r_j| z_ij ∂W_ij/∂z_i` and
+    /// `Σ_j V_j z_ij ∂W_ij/∂z_i` over the neighbours and their mirror images (so that a uniform
+    /// axial strain rate compresses a near-axis particle as it does one off the axis); r̃ = r
+    /// from 2h off the axis, and the kernel's continuous r̃ where the sums are too thin.
+    fn ring_radii(&self, parts: &Particles, s: &State, grid: &CellGrid, d: &mut Derived) {
+        if d.inv_r_tilde.is_empty() {
+            return;
+        }
+        let props = &parts.props;
+        let kernel = self.kernel;
+        let vol = &d.vol;
+        (d.inv_r_tilde.par_iter_mut(), d.f1.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (inv, f1))| {
+                let x = s.x[i];
+                let rt = if x >= Kernel::SUPPORT * props.h[i] {
+                    x
+                } else {
+                    let (mut num, mut den) = (0.0, 0.0);
+                    grid.for_each_candidate(i, &s.x, &s.y, |j| {
+                        let dy = s.y[i] - s.y[j];
+                        let h = 0.5 * (props.h[i] + props.h[j]);
+                        let rs2 = (Kernel::SUPPORT * h).powi(2);
+                        for dx in [x - s.x[j], x + s.x[j]] {
+                            let r2 = dx * dx + dy * dy;
+                            if r2 < rs2 && r2 > 0.0 {
+                                let g = vol[j] * dy * dy * kernel.dw_over_r(r2.sqrt(), h);
+                                num += g * s.x[j];
+                                den += g;
+                            }
+                        }
+                    });
+                    let analytic = kernel.smoothed_radius(x, props.h[i]);
+                    // −Σ V z ∂W/∂z is 1 in a full lattice; a thin one falls back.
+                    if -den > 0.5 {
+                        num / den
+                    } else {
+                        analytic
+                    }
+                };
+                *inv = 1.0 / rt;
+                *f1 = x / rt;
+            });
+    }
+
     fn interface_ghosts(&self, parts: &Particles, s: &State, grid: &CellGrid, d: &mut Derived) {
         if self.interface {
             antoci2007_interface_stress::ghost_stresses(&parts.props, s, grid, self.kernel, d);
@@ -475,8 +556,10 @@ impl Scheme {
     ) {
         self.derive(parts, s, d);
         self.interface_ghosts(parts, s, grid, d);
+        self.ring_radii(parts, s, grid, d);
         let props = &parts.props;
         let n = s.len();
+        let ring = !d.inv_r_tilde.is_empty();
         let fields = Fields::checked(s, props, d, self.kernel);
         // The pair loop's neighbour indices come from this grid: it must cover these n
         // particles (what makes the unchecked reads of `terms::at` sound).
@@ -495,6 +578,8 @@ impl Scheme {
                         && d.sigma_yy[i] == 0.0
                         && d.sigma_xy[i] == 0.0
                         && s.rho[i] == self.materials[props.material[i] as usize].rho0()
+                        // Ring-mass hoop terms take the radial sum of every pair.
+                        && (!ring || s.vx[i] == 0.0)
                         // Interface ghosts are built from solids up to a support away.
                         && (!self.interface
                             || (d.gxx[i] == 0.0 && d.gyy[i] == 0.0 && d.gxy[i] == 0.0))
@@ -563,7 +648,19 @@ impl Scheme {
                             acc.add(&m);
                             pairs += n;
                         }
-                        if props.phase[i] != Phase::Wall {
+                        if ring && props.phase[i] != Phase::Wall {
+                            // Ring-mass pairs: the hoop terms balance the pairs' own radial
+                            // sum of an isotropic stress (`Acc::hoop`, → 1/(ρ r)).
+                            let rho = s.rho[i];
+                            e_tt = rho * acc.hoop * s.vx[i];
+                            acc.drho -= rho * e_tt;
+                            let s_tt = if props.phase[i] == Phase::Solid {
+                                -d.p[i] + d.keep[i] * s.szz[i]
+                            } else {
+                                -d.p[i]
+                            };
+                            acc.ax -= s_tt * acc.hoop;
+                        } else if props.phase[i] != Phase::Wall {
                             let (r, rho) = (s.x[i], s.rho[i]);
                             e_tt = s.vx[i] / r;
                             acc.drho -= rho * e_tt;

@@ -22,6 +22,7 @@ impl PairTerm for Continuity {
     #[inline(always)]
     fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let vdw = p.vx * p.gx + p.vy * p.gy;
+        let vdw = if p.ring() { p.q * vdw } else { vdw };
         c.drho = c.drho
             + choose!(
                 L,

@@ -51,6 +51,11 @@ pub struct Derived {
     /// of m, so that their sums are derivatives in that plane (Petschek & Libersky 1993; see
     /// [`crate::engine::scheme::Scheme::with_geometry`]); `vol` is then the cell's area.
     pub pair_mass: Vec<f64>,
+    /// Ring-mass r–z pairs only (else empty): `1/r̃` of each particle, r̃ its kernel-smoothed
+    /// radius ([`crate::engine::kernel::Kernel::smoothed_radius`]).
+    pub inv_r_tilde: Vec<f64>,
+    /// Ring-mass r–z pairs only: `f1 = r/r̃` of each particle (1 from 2h off the axis).
+    pub f1: Vec<f64>,
     /// `1/h` and, with artificial stress, `1/W(Δp, h)` of the particle's own spacing.
     pub inv_h: Vec<f64>,
     pub inv_w_dp: Vec<f64>,
@@ -130,6 +135,8 @@ pub enum Col {
     Vol,
     /// `1/W(Δp, h)` of the particle's own spacing.
     InvWDp,
+    /// Position x [m] (the radius r in r–z).
+    X,
 }
 
 impl Col {
@@ -150,6 +157,8 @@ pub struct Fields<'a> {
     mass: &'a [f64],
     kernel: Kernel,
     n: usize,
+    /// r–z with ring-mass symmetric pairs: the pair terms carry `q = r_j/r̃_i` on i's part.
+    ring: bool,
 }
 
 impl<'a> Fields<'a> {
@@ -191,6 +200,10 @@ impl<'a> Fields<'a> {
             lens.iter().all(|&l| l == n),
             "per-particle arrays of unequal length: {lens:?} for {n} particles"
         );
+        assert!(
+            d.inv_r_tilde.is_empty() || (d.inv_r_tilde.len() == n && d.f1.len() == n),
+            "smoothed radii of another particle count"
+        );
         let mass = if d.pair_mass.is_empty() {
             &props.mass
         } else {
@@ -208,6 +221,7 @@ impl<'a> Fields<'a> {
             mass,
             kernel,
             n,
+            ring: !d.inv_r_tilde.is_empty(),
         }
     }
 
@@ -266,6 +280,7 @@ impl<'a> Fields<'a> {
             Col::Txy => &d.txy,
             Col::Vol => &d.vol,
             Col::InvWDp => &d.inv_w_dp,
+            Col::X => &s.x,
         }
     }
 }
@@ -296,6 +311,13 @@ pub struct Pair<'f, L: Lanes> {
     pub hj: L,
     /// Whether j is of i's material.
     pub same_material: L::Mask,
+    /// `r_j/r̃_i` in ring-mass r–z, else 1: the factor of i's part of a pair bracket.
+    pub q: L,
+    /// `f1_j = r_j/r̃_j` in ring-mass r–z, else 1: the factor of j's part.
+    pub fj: L,
+    /// Ring-mass r–z pairs (a copy of the view's flag, for the terms' branches).
+    ring: bool,
+
     /// The neighbours are the mirror images of the j across the axis x = 0 (axisymmetric
     /// scenes): at (−x_j, y_j), with vx, and every xy component, of the opposite sign.
     mirror: bool,
@@ -357,6 +379,20 @@ impl<'f, L: Lanes> Pair<'f, L> {
             mj: unsafe { L::gather(f.mass, j) },
             hj,
             same_material,
+            q: if f.ring {
+                // SAFETY: as above; `inv_r_tilde` holds f.len() values where `ring`
+                // (`Fields::checked`).
+                unsafe { L::gather(&s.x, j) * L::splat(at(&d.inv_r_tilde, i)) }
+            } else {
+                L::splat(1.0)
+            },
+            ring: f.ring,
+            fj: if f.ring {
+                // SAFETY: as above; `f1` holds f.len() values where `ring` (`Fields::checked`).
+                unsafe { L::gather(&d.f1, j) }
+            } else {
+                L::splat(1.0)
+            },
             mirror,
         }
     }
@@ -378,6 +414,23 @@ impl<'f, L: Lanes> Pair<'f, L> {
             -v
         } else {
             v
+        }
+    }
+
+    /// Ring-mass symmetric r–z pairs.
+    #[inline(always)]
+    pub fn ring(&self) -> bool {
+        self.ring
+    }
+
+    /// `f1_i = r_i/r̃_i` in every lane (ring-mass pairs only; 1 otherwise).
+    #[inline(always)]
+    pub fn f1_i(&self) -> L {
+        if self.ring {
+            // SAFETY: i < f.len() (Pair::new's contract), the length of `f1` where `ring`.
+            L::splat(unsafe { at(&self.f.d.f1, self.i) })
+        } else {
+            L::splat(1.0)
         }
     }
 
@@ -415,6 +468,9 @@ pub struct Acc {
     /// The part of (ax, ay) that wall neighbours gave (already in ax, ay; summed beside them
     /// for the impulse the fixed walls exchange with the bodies).
     pub wall: [f64; 2],
+    /// Ring-mass r–z: the radial pair sum of a unit isotropic tension,
+    /// `Σ_j m_j (q/ρ_i² + 1/ρ_j²) ∂W/∂r` (planar masses), which the hoop terms balance.
+    pub hoop: f64,
 }
 
 impl Acc {
@@ -429,6 +485,7 @@ impl Acc {
         }
         self.wall[0] += o.wall[0];
         self.wall[1] += o.wall[1];
+        self.hoop += o.hoop;
     }
 }
 
@@ -442,6 +499,7 @@ pub struct Contrib<L: Lanes> {
     pub ay: L,
     pub heat: L,
     pub l: [L; 4],
+    pub hoop: L,
 }
 
 impl<L: Lanes> Contrib<L> {
@@ -456,6 +514,7 @@ impl<L: Lanes> Contrib<L> {
             ay: z,
             heat: z,
             l: [z; 4],
+            hoop: z,
         }
     }
 
@@ -467,6 +526,7 @@ impl<L: Lanes> Contrib<L> {
             acc.ax += self.ax.lane(k);
             acc.ay += self.ay.lane(k);
             acc.heat += self.heat.lane(k);
+            acc.hoop += self.hoop.lane(k);
             for (a, c) in acc.l.iter_mut().zip(&self.l) {
                 *a += c.lane(k);
             }

@@ -17,11 +17,19 @@ pub struct StressDivergence;
 /// function, not a closure, so that it is inlined into the vector code.
 #[inline(always)]
 fn own_material<L: Lanes>(p: &Pair<L>) -> (L, L, L) {
-    (
-        p.of_i(Col::Txx) + p.of_j(Col::Txx),
-        p.of_i(Col::Tyy) + p.of_j(Col::Tyy),
-        p.of_i(Col::Txy) + p.of_j(Col::Txy),
-    )
+    if p.ring() {
+        (
+            p.q * p.of_i(Col::Txx) + p.fj * p.of_j(Col::Txx),
+            p.q * p.of_i(Col::Tyy) + p.fj * p.of_j(Col::Tyy),
+            p.q * p.of_i(Col::Txy) + p.fj * p.of_j(Col::Txy),
+        )
+    } else {
+        (
+            p.of_i(Col::Txx) + p.of_j(Col::Txx),
+            p.of_i(Col::Tyy) + p.of_j(Col::Tyy),
+            p.of_i(Col::Txy) + p.of_j(Col::Txy),
+        )
+    }
 }
 
 impl PairTerm for StressDivergence {
@@ -34,10 +42,15 @@ impl PairTerm for StressDivergence {
             own_material(p)
         } else {
             let a = L::splat(1.0) / (p.of_i(Col::Rho) * p.of_j(Col::Rho));
+            let (ai, aj) = if p.ring() {
+                (p.q * a, p.fj * a)
+            } else {
+                (a, a)
+            };
             let across = (
-                p.of_i(Col::SigmaXx) * a + p.of_j(Col::SigmaXx) * a,
-                p.of_i(Col::SigmaYy) * a + p.of_j(Col::SigmaYy) * a,
-                p.of_i(Col::SigmaXy) * a + p.of_j(Col::SigmaXy) * a,
+                p.of_i(Col::SigmaXx) * ai + p.of_j(Col::SigmaXx) * aj,
+                p.of_i(Col::SigmaYy) * ai + p.of_j(Col::SigmaYy) * aj,
+                p.of_i(Col::SigmaXy) * ai + p.of_j(Col::SigmaXy) * aj,
             );
             if p.same_material.none() {
                 across
@@ -53,5 +66,15 @@ impl PairTerm for StressDivergence {
         let mj = p.mj;
         c.ax = c.ax + mj * (txx * p.gx + txy * p.gy);
         c.ay = c.ay + mj * (txy * p.gx + tyy * p.gy);
+        if p.ring() {
+            // The same bracket for σ = I (the hoop terms' balance).
+            let (ri, rj) = (p.of_i(Col::Rho), p.of_j(Col::Rho));
+            // Less the kernel's partition defect, which a free surface's traction lives in.
+            let fi = p.f1_i();
+            let (dq, dj) = (p.q - fi, p.fj - fi);
+            let own = dq / (ri * ri) + dj / (rj * rj);
+            let across = (dq + dj) / (ri * rj);
+            c.hoop = c.hoop + mj * L::select(p.same_material, own, across) * p.gx;
+        }
     }
 }

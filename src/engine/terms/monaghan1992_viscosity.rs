@@ -59,7 +59,11 @@ impl PairTerm for MonaghanViscosity {
             // Receding lanes add zero (a no-op on the sums).
             L::select(approaching, pi, L::splat(0.0))
         };
-        let mj = p.mj;
+        let mj = if p.ring() {
+            p.mj * L::splat(0.5) * (p.q + p.fj)
+        } else {
+            p.mj
+        };
         c.ax = c.ax - mj * pi * p.gx;
         c.ay = c.ay - mj * pi * p.gy;
         c.heat = c.heat + L::splat(0.5) * mj * pi * (p.vx * p.gx + p.vy * p.gy);

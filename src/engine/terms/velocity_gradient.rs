@@ -16,7 +16,11 @@ impl PairTerm for VelocityGradient {
     }
     #[inline(always)]
     fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
-        let vj = p.of_j(Col::Vol);
+        let vj = if p.ring() {
+            p.of_j(Col::Vol) * p.q
+        } else {
+            p.of_j(Col::Vol)
+        };
         c.l[0] = c.l[0] - vj * p.vx * p.gx;
         c.l[1] = c.l[1] - vj * p.vx * p.gy;
         c.l[2] = c.l[2] - vj * p.vy * p.gx;
