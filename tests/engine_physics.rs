@@ -357,6 +357,8 @@ fn vector_lanes_are_bit_identical() {
         Numerics::default(),
         1.0,
     ));
+    // The round paper case with ring-mass r–z pairs (the pairs' factors in the lanes).
+    jobs.push(round_ring_mass(2.0));
     for job in &jobs {
         assert!(
             go(job, true) == go(job, false),
@@ -369,8 +371,27 @@ fn vector_lanes_are_bit_identical() {
 /// 4.2 µs, where the jet's core and the rock ahead of the stress wave are at rest state).
 #[test]
 fn quiescent_skipping_is_bit_identical() {
+    quiescent_skipping_is_bit_identical_on(paper(885.0, 1.0, 4.2));
+    quiescent_skipping_is_bit_identical_on(round_ring_mass(4.2));
+}
+
+/// The round paper case (885 m/s, r–z) with `numerics.rz_pairs` = `ring_mass`.
+fn round_ring_mass(end_time_us: f64) -> jetcut::engine::Job {
+    common::job(
+        serde_json::from_value(serde_json::json!({ "jet_on_block": {
+            "jet_velocity_m_s": 885, "geometry": "axisymmetric" } }))
+        .expect("scene parses"),
+        Numerics {
+            rz_pairs: jetcut::engine::job::RzPairs::RingMass,
+            ..Default::default()
+        },
+        end_time_us,
+    )
+}
+
+fn quiescent_skipping_is_bit_identical_on(base: jetcut::engine::Job) {
     let go = |skip: bool| {
-        let mut job = paper(885.0, 1.0, 4.2);
+        let mut job = base.clone();
         job.numerics.skip_quiescent = skip;
         let mut r = common::run(&job);
         let (pairs, skipped) = (r.run.pair_evaluations, r.run.pair_evaluations_skipped);

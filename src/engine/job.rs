@@ -273,6 +273,14 @@ impl Job {
             self.output.history_interval_us = Some(self.end_time_us / 200.0);
         }
         self.scene = self.scene.canonical();
+        // The r–z pair weighting means nothing in a plane scene: one key for one computation.
+        let axisymmetric = self
+            .scene
+            .to_bodies()
+            .is_ok_and(|b| b.geometry == crate::engine::scene::Geometry::Axisymmetric);
+        if !axisymmetric {
+            self.numerics.rz_pairs = RzPairs::PlanarMass;
+        }
         self
     }
 

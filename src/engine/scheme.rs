@@ -310,6 +310,9 @@ impl Scheme {
             resize_zeroed(&mut d.inv_r_tilde, n, 0.0);
             resize_zeroed(&mut d.f1, n, 0.0);
             // Filled by `ring_radii` (it needs the grid).
+        } else {
+            d.inv_r_tilde.clear();
+            d.f1.clear();
         }
         if self.axisymmetric {
             resize_zeroed(&mut d.pair_mass, n, 0.0);
@@ -488,12 +491,14 @@ impl Scheme {
         }
     }
 
-    /// Interface ghost stresses of fluid particles (eqs. 14–16), when the coupling needs them.
     /// Ring-mass r–z: each particle's smoothed radius r̃ as the lattice itself gives it, the
     /// ratio of the axial first moments `Σ_j V_j |r_j| z_ij ∂W_ij/∂z_i` and
     /// `Σ_j V_j z_ij ∂W_ij/∂z_i` over the neighbours and their mirror images (so that a uniform
     /// axial strain rate compresses a near-axis particle as it does one off the axis); r̃ = r
-    /// from 2h off the axis, and the kernel's continuous r̃ where the sums are too thin.
+    /// where no mirror image is in reach. Where the sums are thinner than a full support
+    /// (`−Σ V z ∂W/∂z` below 1, e.g. at a free surface facing z) the kernel's continuous r̃
+    /// fills the missing part: `r̃ = (−N + w r̃_c)/(−D + w)`, `w = max(0, 1 + D)`, so r̃ varies
+    /// smoothly as a surface forms.
     fn ring_radii(&self, parts: &Particles, s: &State, grid: &CellGrid, d: &mut Derived) {
         if d.inv_r_tilde.is_empty() {
             return;
@@ -501,12 +506,14 @@ impl Scheme {
         let props = &parts.props;
         let kernel = self.kernel;
         let vol = &d.vol;
+        let h_max = props.h.iter().fold(0.0f64, |m, &h| m.max(h));
         (d.inv_r_tilde.par_iter_mut(), d.f1.par_iter_mut())
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (inv, f1))| {
                 let x = s.x[i];
-                let rt = if x >= Kernel::SUPPORT * props.h[i] {
+                // Images interact within x_i + x_j < h_i + h_j.
+                let rt = if x >= props.h[i] + h_max {
                     x
                 } else {
                     let (mut num, mut den) = (0.0, 0.0);
@@ -523,19 +530,15 @@ impl Scheme {
                             }
                         }
                     });
-                    let analytic = kernel.smoothed_radius(x, props.h[i]);
-                    // −Σ V z ∂W/∂z is 1 in a full lattice; a thin one falls back.
-                    if -den > 0.5 {
-                        num / den
-                    } else {
-                        analytic
-                    }
+                    let w = (1.0 + den).max(0.0);
+                    (-num + w * kernel.smoothed_radius(x, props.h[i])) / (-den + w)
                 };
                 *inv = 1.0 / rt;
                 *f1 = x / rt;
             });
     }
 
+    /// Interface ghost stresses of fluid particles (eqs. 14–16), when the coupling needs them.
     fn interface_ghosts(&self, parts: &Particles, s: &State, grid: &CellGrid, d: &mut Derived) {
         if self.interface {
             antoci2007_interface_stress::ghost_stresses(&parts.props, s, grid, self.kernel, d);
@@ -559,7 +562,7 @@ impl Scheme {
         self.ring_radii(parts, s, grid, d);
         let props = &parts.props;
         let n = s.len();
-        let ring = !d.inv_r_tilde.is_empty();
+        let ring = self.is_ring_mass();
         let fields = Fields::checked(s, props, d, self.kernel);
         // The pair loop's neighbour indices come from this grid: it must cover these n
         // particles (what makes the unchecked reads of `terms::at` sound).
@@ -579,7 +582,7 @@ impl Scheme {
                         && d.sigma_xy[i] == 0.0
                         && s.rho[i] == self.materials[props.material[i] as usize].rho0()
                         // Ring-mass hoop terms take the radial sum of every pair.
-                        && (!ring || s.vx[i] == 0.0)
+                        && (!ring || (s.vx[i] == 0.0 && s.szz[i] == 0.0))
                         // Interface ghosts are built from solids up to a support away.
                         && (!self.interface
                             || (d.gxx[i] == 0.0 && d.gyy[i] == 0.0 && d.gxy[i] == 0.0))

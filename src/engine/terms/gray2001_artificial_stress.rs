@@ -53,14 +53,19 @@ impl PairTerm for ArtificialStress {
     #[inline(always)]
     fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let zero = L::splat(0.0);
-        let (qi, qj) = if p.ring() {
-            (p.q, p.fj)
+        let (rxx, ryy, rxy) = if p.ring() {
+            (
+                p.q * p.of_i(Col::Rxx) + p.fj * p.of_j(Col::Rxx),
+                p.q * p.of_i(Col::Ryy) + p.fj * p.of_j(Col::Ryy),
+                p.q * p.of_i(Col::Rxy) + p.fj * p.of_j(Col::Rxy),
+            )
         } else {
-            (L::splat(1.0), L::splat(1.0))
+            (
+                p.of_i(Col::Rxx) + p.of_j(Col::Rxx),
+                p.of_i(Col::Ryy) + p.of_j(Col::Ryy),
+                p.of_i(Col::Rxy) + p.of_j(Col::Rxy),
+            )
         };
-        let rxx = qi * p.of_i(Col::Rxx) + qj * p.of_j(Col::Rxx);
-        let ryy = qi * p.of_i(Col::Ryy) + qj * p.of_j(Col::Ryy);
-        let rxy = qi * p.of_i(Col::Rxy) + qj * p.of_j(Col::Rxy);
         // Lanes with R_i + R_j = 0 add zero (a no-op on the sums).
         let active = rxx.eq(zero).and(ryy.eq(zero)).and(rxy.eq(zero)).flip();
         if active.none() {

@@ -135,8 +135,6 @@ pub enum Col {
     Vol,
     /// `1/W(Δp, h)` of the particle's own spacing.
     InvWDp,
-    /// Position x [m] (the radius r in r–z).
-    X,
 }
 
 impl Col {
@@ -201,7 +199,8 @@ impl<'a> Fields<'a> {
             "per-particle arrays of unequal length: {lens:?} for {n} particles"
         );
         assert!(
-            d.inv_r_tilde.is_empty() || (d.inv_r_tilde.len() == n && d.f1.len() == n),
+            d.inv_r_tilde.is_empty()
+                || (d.inv_r_tilde.len() == n && d.f1.len() == n && d.pair_mass.len() == n),
             "smoothed radii of another particle count"
         );
         let mass = if d.pair_mass.is_empty() {
@@ -280,7 +279,6 @@ impl<'a> Fields<'a> {
             Col::Txy => &d.txy,
             Col::Vol => &d.vol,
             Col::InvWDp => &d.inv_w_dp,
-            Col::X => &s.x,
         }
     }
 }
@@ -468,8 +466,9 @@ pub struct Acc {
     /// The part of (ax, ay) that wall neighbours gave (already in ax, ay; summed beside them
     /// for the impulse the fixed walls exchange with the bodies).
     pub wall: [f64; 2],
-    /// Ring-mass r–z: the radial pair sum of a unit isotropic tension,
-    /// `Σ_j m_j (q/ρ_i² + 1/ρ_j²) ∂W/∂r` (planar masses), which the hoop terms balance.
+    /// Ring-mass r–z: the radial pair sum of a unit isotropic tension less the kernel's
+    /// partition defect, `Σ_j μ_j [(q − f1_i)/ρ_i² + (f1_j − f1_i)/ρ_j²] ∂W/∂r` (planar
+    /// masses μ; across materials `(q + f1_j − 2 f1_i)/(ρ_i ρ_j)`): Γ_i/ρ_i of the hoop terms.
     pub hoop: f64,
 }
 
