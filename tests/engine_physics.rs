@@ -211,7 +211,8 @@ fn momentum_balance_closes_with_the_wall_impulse_apart() {
 }
 
 /// Verification 5: the same job gives bit-identical results with 1, 2 and 3 threads: the paper
-/// case, and a fine one (50 592 particles) whose cell sort and energy sums run in pieces.
+/// case, a fine one (50 592 particles) whose cell sort and energy sums run in pieces, and the
+/// paper case with Tait water and the viscosity's shock switch.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     let fine = common::job(
@@ -225,7 +226,17 @@ fn one_and_two_threads_agree_bit_for_bit() {
         Numerics::default(),
         0.05,
     );
-    for (job, threads) in [(paper(885.0, 1.0, 1.0), &[1, 2][..]), (fine, &[1, 2, 3])] {
+    // The viscosity's shock switch (per-particle α updated between steps) with Tait water.
+    let mut switched = paper(885.0, 0.2, 1.0);
+    switched.numerics.viscosity_switch = true;
+    if let SceneSpec::JetOnBlock(s) = &mut switched.scene {
+        s.water.eos = jetcut::engine::material::EosKind::Tait;
+    }
+    for (job, threads) in [
+        (paper(885.0, 1.0, 1.0), &[1, 2][..]),
+        (fine, &[1, 2, 3]),
+        (switched, &[1, 2, 3]),
+    ] {
         let go = |n: usize| common::run_on_threads(&job, n);
         let (a, n) = go(threads[0]);
         for &t in &threads[1..] {
@@ -325,7 +336,8 @@ fn grady_kipp_is_weaker_than_static_at_high_rate_only() {
 
 /// The AVX2 vector lanes change no bit of the result (paper case to 4.2 µs: water, rock,
 /// fluid–solid pairs through both paths, and artificial stress), with and without quiescent
-/// skipping, with the interface-stress coupling and density diffusion, and periodic.
+/// skipping, with the interface-stress coupling and density diffusion, periodic, with ring-mass
+/// r–z pairs and with the viscosity's shock switch.
 #[test]
 fn vector_lanes_are_bit_identical() {
     if !jetcut::engine::lanes::avx2_available() {
@@ -359,6 +371,10 @@ fn vector_lanes_are_bit_identical() {
     ));
     // The round paper case with ring-mass r–z pairs (the pairs' factors in the lanes).
     jobs.push(round_ring_mass(2.0));
+    // The viscosity's shock switch (each pair's α from the two particles').
+    let mut switched = paper(885.0, 0.2, 2.0);
+    switched.numerics.viscosity_switch = true;
+    jobs.push(switched);
     for job in &jobs {
         assert!(
             go(job, true) == go(job, false),

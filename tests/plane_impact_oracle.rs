@@ -291,6 +291,80 @@ fn mie_gruneisen_interface_stress() {
     check(EosKind::MieGruneisen, Coupling::InterfaceStress);
 }
 
+/// The largest water row mean (particles grouped by their initial row) more than 1 mm above
+/// the exact interface, 3 µs after contact at water/rock 0.25/0.125 mm, relative to the exact
+/// contact pressure, minus 1: the crest an undular shock front carries behind it.
+fn crest(eos: EosKind, v: f64, switch: bool) -> f64 {
+    let water = FluidSpec {
+        eos,
+        ..Default::default()
+    };
+    let pi = PlaneImpact {
+        velocity_m_s: v,
+        gap_mm: GAP_MM,
+        water_dx_mm: 0.25,
+        rock_dx_mm: 0.125,
+        water: water.clone(),
+        ..Default::default()
+    };
+    let exact = oracle::plane_impact(&Fluid::from_spec(&water), &Solid::from_spec(&pi.rock), v);
+    let numerics = Numerics {
+        viscosity_switch: switch,
+        ..Default::default()
+    };
+    let r = common::run(&common::job(SceneSpec::PlaneImpact(pi), numerics, 3.0));
+    let f = r.final_state.expect("final state");
+    let y_int = -exact.interface_velocity_m_s * r.run.final_time_us * 1e-3;
+    let mut rows: std::collections::BTreeMap<i64, (f64, f64, f64)> = Default::default();
+    for k in 0..f.x_mm.len() {
+        if f.bodies[f.body[k] as usize] == "water" {
+            let row = rows.entry((f.y0_mm[k] * 1e3).round() as i64).or_default();
+            *row = (row.0 + f.y_mm[k], row.1 + f.pressure_pa[k], row.2 + 1.0);
+        }
+    }
+    let top = rows
+        .values()
+        .filter(|(y, _, n)| y / n > y_int + 1.0)
+        .map(|(_, p, n)| p / n)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let c = top / exact.pressure_pa - 1.0;
+    eprintln!(
+        "{eos:?} {v} m/s, switch {switch}: crest {:+.2} %",
+        c * 100.0
+    );
+    c
+}
+
+/// Shock fronts without a crest (`numerics.viscosity_switch`): behind Tait and Mie–Grüneisen
+/// shocks at 300, 885 and 2000 m/s no water row reads 3 % or more above the exact contact
+/// pressure (measured +1.4 to +2.7 %, the plateau's own offset included); the linear EOS's
+/// front carries none either. With the switch off (the default) the same measure finds the
+/// undular front's crest (+17 % at 885 m/s, Tait), so it can see one.
+#[test]
+fn shock_fronts_have_no_crest() {
+    let mut failures = Vec::new();
+    for eos in [EosKind::Tait, EosKind::MieGruneisen] {
+        for v in [300.0, 885.0, 2000.0] {
+            let c = crest(eos, v, true);
+            if c >= 0.03 {
+                failures.push(format!("{eos:?} {v} m/s: crest {:+.2} %", c * 100.0));
+            }
+        }
+    }
+    let c = crest(EosKind::Linear, 885.0, true);
+    if c >= 0.03 {
+        failures.push(format!("Linear 885 m/s: crest {:+.2} %", c * 100.0));
+    }
+    let off = crest(EosKind::Tait, 885.0, false);
+    if off < 0.08 {
+        failures.push(format!(
+            "without the switch the crest is only {:+.2} %: the measure does not see it",
+            off * 100.0
+        ));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// A third, finer resolution for `interface_stress` (about 2 min; `cargo test --release --
 /// --ignored`): the RMS error and the energy defect keep shrinking.
 #[test]

@@ -63,6 +63,10 @@ pub enum RzPairs {
     RingMass,
 }
 
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 impl RzPairs {
     pub fn is_planar_mass(&self) -> bool {
         *self == RzPairs::PlanarMass
@@ -89,6 +93,14 @@ pub struct Numerics {
     pub contact: ContactMode,
     /// Monaghan viscosity α. Default 1.
     pub viscosity_alpha: f64,
+    /// Raise the fluids' α in shocks to the level a monotone shock front needs and let it
+    /// decay behind them (`engine::terms::cullen2010_viscosity_switch`); α never falls below
+    /// `viscosity_alpha`, and solids keep it. Removes the crest behind Tait and Mie–Grüneisen
+    /// shocks (+14 → +1.7 % at 885 m/s). Default false (off, so job keys and results stay as
+    /// they were): with it the contact-window peaks show the interface layer's own deficit,
+    /// which the crest had partly hidden (README, Known limits).
+    #[serde(skip_serializing_if = "is_false")]
+    pub viscosity_switch: bool,
     /// Monaghan viscosity β. Default 2.
     pub viscosity_beta: f64,
     /// η²/h² in the viscosity denominator. Default 0.01.
@@ -138,6 +150,7 @@ impl Default for Numerics {
             coupling: Coupling::Monolithic,
             contact: ContactMode::Surface,
             viscosity_alpha: 1.0,
+            viscosity_switch: false,
             viscosity_beta: 2.0,
             viscosity_eta2_h2: 0.01,
             viscosity_expansion: ViscosityExpansion::Solid,

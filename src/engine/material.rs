@@ -218,6 +218,19 @@ impl Fluid {
         (if p < self.p_cav { self.p_cav } else { p }, c)
     }
 
+    /// The simple wave's nonlinearity `N = d(u + c)/du = 1 + (ρ/c) ∂c/∂ρ` at (ρ, e), by a
+    /// central difference of the EOS's sound speed (1 for the linear EOS, (γ + 1)/2 for Tait).
+    pub fn nonlinearity(&self, rho: f64, e: f64) -> f64 {
+        let d = 1e-5 * rho;
+        let c = |r: f64| {
+            self.eos
+                .pressure_and_sound_speed(self.rho0, self.c0, r, e)
+                .1
+        };
+        let c0 = c(rho);
+        1.0 + rho / c0 * (c(rho + d) - c(rho - d)) / (2.0 * d)
+    }
+
     /// Stored compression energy per unit mass `u(ρ) = ∫_{ρ0}^{ρ} p(ρ')/ρ'² dρ'` with the
     /// cut-off pressure: below ρ_cav, `u(ρ_cav) + p_cav (1/ρ_cav − 1/ρ)`.
     pub fn compression_energy(&self, rho: f64) -> f64 {

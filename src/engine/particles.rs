@@ -83,6 +83,9 @@ pub struct Particles {
     /// [`crate::engine::damage::DamageModel::history_len`] of the scene's models; empty when
     /// no model keeps any). Allocated and used by [`crate::engine::scheme::Scheme::damage_step`].
     pub damage_history: Vec<f64>,
+    /// With the viscosity's shock switch: each particle's α, updated between steps
+    /// ([`crate::engine::terms::cullen2010_viscosity_switch`]); empty without it.
+    pub visc_alpha: Vec<f64>,
 }
 
 impl Particles {

@@ -14,6 +14,7 @@ use super::neighbours::CellGrid;
 use super::particles::{resize_zeroed, Particles, Phase, Props, State};
 use super::terms::antoci2007_interface_stress::{self, InterfaceStress};
 use super::terms::continuity::Continuity;
+use super::terms::cullen2010_viscosity_switch::ViscositySwitch;
 use super::terms::gray2001_artificial_stress::ArtificialStress;
 use super::terms::hooke_jaumann;
 use super::terms::lysmer1969_absorbing::{self, Dashpot};
@@ -79,6 +80,8 @@ pub struct Scheme {
     axisymmetric: bool,
     /// `numerics.rz_pairs` is `ring_mass` (acts in axisymmetric scenes only).
     ring_mass: bool,
+    /// The fluids' viscosity shock switch (`numerics.viscosity_switch`, scenes with fluid).
+    pub viscosity_switch: Option<ViscositySwitch>,
 }
 
 impl Scheme {
@@ -92,16 +95,22 @@ impl Scheme {
         let [has_fluid, has_solid, has_wall] = phases_present;
         let continuity = Term::Continuity(Continuity);
         let stress = Term::StressDivergence(StressDivergence);
-        let viscosity = |expansion: bool| {
+        let switch = (has_fluid && num.viscosity_switch)
+            .then(|| ViscositySwitch::new(num.viscosity_alpha, num.cfl));
+        let viscosity = |expansion: bool, switched: bool| {
             Term::Viscosity(MonaghanViscosity {
                 alpha: num.viscosity_alpha,
                 beta: num.viscosity_beta,
                 eta2: num.viscosity_eta2_h2,
                 expansion,
+                switch: switched,
             })
         };
-        let visc = viscosity(num.viscosity_expansion == ViscosityExpansion::All);
-        let solid_visc = viscosity(num.viscosity_expansion != ViscosityExpansion::None);
+        let visc = viscosity(
+            num.viscosity_expansion == ViscosityExpansion::All,
+            switch.is_some(),
+        );
+        let solid_visc = viscosity(num.viscosity_expansion != ViscosityExpansion::None, false);
         let interface = has_fluid && has_solid && num.coupling == Coupling::InterfaceStress;
         let art = (has_solid && num.artificial_stress).then_some(ArtificialStress {
             epsilon: num.artificial_stress_epsilon,
@@ -212,6 +221,7 @@ impl Scheme {
             strength,
             axisymmetric: false,
             ring_mass: num.rz_pairs == super::job::RzPairs::RingMass,
+            viscosity_switch: switch,
         }
     }
 
@@ -375,6 +385,13 @@ impl Scheme {
                 },
             );
 
+        if let Some(sw) = &self.viscosity_switch {
+            if parts.visc_alpha.len() == n {
+                d.alpha.copy_from_slice(&parts.visc_alpha);
+            } else {
+                d.alpha.fill(sw.alpha0);
+            }
+        }
         if let Some(a) = &self.artificial_stress {
             let kernel = self.kernel;
             let (sxx, syy, sxy, rho) = (&d.sigma_xx, &d.sigma_yy, &d.sigma_xy, &s.rho);

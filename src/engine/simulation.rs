@@ -225,6 +225,9 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         .with_absorbing(scene.absorbing.clone())
         .with_geometry(scene.geometry);
     let axisymmetric = scheme.is_axisymmetric();
+    if let Some(sw) = &scheme.viscosity_switch {
+        parts.visc_alpha = sw.initial(n);
+    }
     let with_contact = num.contact == ContactMode::Surface && contact::needed(props);
     // Contact states at the positions of the rates being evaluated, and the touch latch.
     let (mut cstate, mut touch, mut latched) = (Vec::new(), Vec::new(), Vec::new());
@@ -404,6 +407,19 @@ pub fn run(job: &Job, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult, 
         Guards::finite(&parts, t)?;
         if tally.steps.is_multiple_of(num.guard_every_steps) {
             guards.check(&parts, &grid, monitor.energy_growth(), t)?;
+        }
+        // Between steps, so that both rate evaluations of a step use the same α: from the
+        // corrector's rates at the predicted state.
+        if let Some(sw) = &scheme.viscosity_switch {
+            sw.step(
+                &scheme.materials,
+                props,
+                &half,
+                &derived.c,
+                &rates.drho,
+                &mut parts.visc_alpha,
+                dt,
+            );
         }
         scheme.damage_step(
             props,

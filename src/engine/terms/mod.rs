@@ -4,6 +4,7 @@
 
 pub mod antoci2007_interface_stress;
 pub mod continuity;
+pub mod cullen2010_viscosity_switch;
 pub mod gray2001_artificial_stress;
 pub mod hooke_jaumann;
 pub mod lysmer1969_absorbing;
@@ -59,6 +60,9 @@ pub struct Derived {
     /// `1/h` and, with artificial stress, `1/W(Δp, h)` of the particle's own spacing.
     pub inv_h: Vec<f64>,
     pub inv_w_dp: Vec<f64>,
+    /// With the viscosity's shock switch: each particle's α
+    /// ([`crate::engine::terms::cullen2010_viscosity_switch`]); zeros and unread without it.
+    pub alpha: Vec<f64>,
 }
 
 impl Derived {
@@ -83,6 +87,7 @@ impl Derived {
             &mut self.vol,
             &mut self.inv_h,
             &mut self.inv_w_dp,
+            &mut self.alpha,
         ] {
             super::particles::resize_zeroed(v, n, 0.0);
         }
@@ -135,6 +140,8 @@ pub enum Col {
     Vol,
     /// `1/W(Δp, h)` of the particle's own spacing.
     InvWDp,
+    /// The particle's viscosity coefficient α (with the shock switch).
+    Alpha,
 }
 
 impl Col {
@@ -279,6 +286,7 @@ impl<'a> Fields<'a> {
             Col::Txy => &d.txy,
             Col::Vol => &d.vol,
             Col::InvWDp => &d.inv_w_dp,
+            Col::Alpha => &d.alpha,
         }
     }
 }

@@ -28,14 +28,17 @@ pub struct MonaghanViscosity {
     pub eta2: f64,
     /// Also damp receding pairs (linear term only).
     pub expansion: bool,
+    /// α per particle ([`Col::Alpha`], the shock switch's), the pair taking the mean of its two.
+    pub switch: bool,
 }
 
 impl PairTerm for MonaghanViscosity {
     fn name(&self) -> &'static str {
-        if self.expansion {
-            "monaghan_viscosity_both_signs"
-        } else {
-            "monaghan_viscosity"
+        match (self.expansion, self.switch) {
+            (true, false) => "monaghan_viscosity_both_signs",
+            (false, false) => "monaghan_viscosity",
+            (true, true) => "monaghan_viscosity_both_signs_shock_switch",
+            (false, true) => "monaghan_viscosity_shock_switch",
         }
     }
     #[inline(always)]
@@ -50,10 +53,14 @@ impl PairTerm for MonaghanViscosity {
         let hv = p.h * vr;
         let cbar = L::splat(0.5) * (p.of_i(Col::C) + p.of_j(Col::C));
         let rho = L::splat(0.5) * (p.of_i(Col::Rho) + p.of_j(Col::Rho));
-        let pi = (L::splat(-self.alpha) * cbar * hv * den + L::splat(self.beta) * hv * hv)
-            / (den * den * rho);
+        let alpha = if self.switch {
+            L::splat(-0.5) * (p.of_i(Col::Alpha) + p.of_j(Col::Alpha))
+        } else {
+            L::splat(-self.alpha)
+        };
+        let pi = (alpha * cbar * hv * den + L::splat(self.beta) * hv * hv) / (den * den * rho);
         let pi = if self.expansion {
-            let linear = L::splat(-self.alpha) * cbar * hv / (den * rho);
+            let linear = alpha * cbar * hv / (den * rho);
             L::select(approaching, pi, linear)
         } else {
             // Receding lanes add zero (a no-op on the sums).
