@@ -31,7 +31,7 @@ mod common;
 
 use jetcut::engine::job::{Coupling, Numerics};
 use jetcut::engine::material::{EosKind, Fluid, FluidSpec, Solid};
-use jetcut::engine::oracle;
+use jetcut::engine::oracle::{self, ImpactSolution};
 use jetcut::engine::scene::{PlaneImpact, SceneSpec};
 
 /// The velocities of the matrix [m/s]: the threshold region to beyond the paper's jet.
@@ -71,7 +71,13 @@ impl Errors {
     }
 }
 
-fn errors(eos: EosKind, coupling: Coupling, v: f64, water_dx_mm: f64, rock_dx_mm: f64) -> Errors {
+/// The plane impact of the matrix and its exact 1D solution.
+fn impact(
+    eos: EosKind,
+    v: f64,
+    water_dx_mm: f64,
+    rock_dx_mm: f64,
+) -> (PlaneImpact, ImpactSolution) {
     let water = FluidSpec {
         eos,
         ..Default::default()
@@ -85,6 +91,11 @@ fn errors(eos: EosKind, coupling: Coupling, v: f64, water_dx_mm: f64, rock_dx_mm
         ..Default::default()
     };
     let exact = oracle::plane_impact(&Fluid::from_spec(&water), &Solid::from_spec(&pi.rock), v);
+    (pi, exact)
+}
+
+fn errors(eos: EosKind, coupling: Coupling, v: f64, water_dx_mm: f64, rock_dx_mm: f64) -> Errors {
+    let (pi, exact) = impact(eos, v, water_dx_mm, rock_dx_mm);
     let numerics = Numerics {
         coupling,
         ..Default::default()
@@ -295,19 +306,7 @@ fn mie_gruneisen_interface_stress() {
 /// the exact interface, 3 µs after contact at water/rock 0.25/0.125 mm, relative to the exact
 /// contact pressure, minus 1: the crest an undular shock front carries behind it.
 fn crest(eos: EosKind, v: f64, switch: bool) -> f64 {
-    let water = FluidSpec {
-        eos,
-        ..Default::default()
-    };
-    let pi = PlaneImpact {
-        velocity_m_s: v,
-        gap_mm: GAP_MM,
-        water_dx_mm: 0.25,
-        rock_dx_mm: 0.125,
-        water: water.clone(),
-        ..Default::default()
-    };
-    let exact = oracle::plane_impact(&Fluid::from_spec(&water), &Solid::from_spec(&pi.rock), v);
+    let (pi, exact) = impact(eos, v, 0.25, 0.125);
     let numerics = Numerics {
         viscosity_switch: switch,
         ..Default::default()

@@ -1045,7 +1045,8 @@ impl Scheme {
         let pair = unsafe { Pair::new(f, i, j, dx, dy, same_material, mirror) };
         let mut c = Contrib::empty();
         set.eval(&pair, &mut c);
-        c.add_to(acc, n);
+        // Only ring-mass pairs write the hoop factor.
+        c.add_to(acc, n, pair.ring());
         if from_wall {
             for k in 0..n {
                 acc.wall[0] += c.ax.lane(k);

@@ -53,19 +53,11 @@ impl PairTerm for ArtificialStress {
     #[inline(always)]
     fn eval<L: Lanes>(&self, p: &Pair<L>, c: &mut Contrib<L>) {
         let zero = L::splat(0.0);
-        let (rxx, ryy, rxy) = if p.ring() {
-            (
-                p.q * p.of_i(Col::Rxx) + p.fj * p.of_j(Col::Rxx),
-                p.q * p.of_i(Col::Ryy) + p.fj * p.of_j(Col::Ryy),
-                p.q * p.of_i(Col::Rxy) + p.fj * p.of_j(Col::Rxy),
-            )
-        } else {
-            (
-                p.of_i(Col::Rxx) + p.of_j(Col::Rxx),
-                p.of_i(Col::Ryy) + p.of_j(Col::Ryy),
-                p.of_i(Col::Rxy) + p.of_j(Col::Rxy),
-            )
-        };
+        let (rxx, ryy, rxy) = (
+            p.bracket(Col::Rxx),
+            p.bracket(Col::Ryy),
+            p.bracket(Col::Rxy),
+        );
         // Lanes with R_i + R_j = 0 add zero (a no-op on the sums).
         let active = rxx.eq(zero).and(ryy.eq(zero)).and(rxy.eq(zero)).flip();
         if active.none() {

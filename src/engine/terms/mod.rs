@@ -200,6 +200,7 @@ impl<'a> Fields<'a> {
             d.vol.len(),
             d.inv_h.len(),
             d.inv_w_dp.len(),
+            d.alpha.len(),
         ];
         assert!(
             lens.iter().all(|&l| l == n),
@@ -429,6 +430,17 @@ impl<'f, L: Lanes> Pair<'f, L> {
         self.ring
     }
 
+    /// The pair bracket `X_i + X_j` of a per-particle column, or with ring-mass r–z pairs
+    /// `q X_i + f1_j X_j` (their weights `1/(2π r̃)` relative to j's planar mass).
+    #[inline(always)]
+    pub fn bracket(&self, c: Col) -> L {
+        if self.ring {
+            self.q * self.of_i(c) + self.fj * self.of_j(c)
+        } else {
+            self.of_i(c) + self.of_j(c)
+        }
+    }
+
     /// `f1_i = r_i/r̃_i` in every lane (ring-mass pairs only; 1 otherwise).
     #[inline(always)]
     pub fn f1_i(&self) -> L {
@@ -525,15 +537,18 @@ impl<L: Lanes> Contrib<L> {
         }
     }
 
-    /// Add the first `n` lanes to `acc`, lane by lane.
+    /// Add the first `n` lanes to `acc`, lane by lane; the hoop factor only with `ring`
+    /// (ring-mass pairs are the only ones that write it).
     #[inline(always)]
-    pub fn add_to(&self, acc: &mut Acc, n: usize) {
+    pub fn add_to(&self, acc: &mut Acc, n: usize, ring: bool) {
         for k in 0..n {
             acc.drho += self.drho.lane(k);
             acc.ax += self.ax.lane(k);
             acc.ay += self.ay.lane(k);
             acc.heat += self.heat.lane(k);
-            acc.hoop += self.hoop.lane(k);
+            if ring {
+                acc.hoop += self.hoop.lane(k);
+            }
             for (a, c) in acc.l.iter_mut().zip(&self.l) {
                 *a += c.lane(k);
             }

@@ -17,19 +17,11 @@ pub struct StressDivergence;
 /// function, not a closure, so that it is inlined into the vector code.
 #[inline(always)]
 fn own_material<L: Lanes>(p: &Pair<L>) -> (L, L, L) {
-    if p.ring() {
-        (
-            p.q * p.of_i(Col::Txx) + p.fj * p.of_j(Col::Txx),
-            p.q * p.of_i(Col::Tyy) + p.fj * p.of_j(Col::Tyy),
-            p.q * p.of_i(Col::Txy) + p.fj * p.of_j(Col::Txy),
-        )
-    } else {
-        (
-            p.of_i(Col::Txx) + p.of_j(Col::Txx),
-            p.of_i(Col::Tyy) + p.of_j(Col::Tyy),
-            p.of_i(Col::Txy) + p.of_j(Col::Txy),
-        )
-    }
+    (
+        p.bracket(Col::Txx),
+        p.bracket(Col::Tyy),
+        p.bracket(Col::Txy),
+    )
 }
 
 impl PairTerm for StressDivergence {
