@@ -434,4 +434,9 @@ fn axisymmetric_scenes_refuse_what_they_cannot_hold() {
         ..Default::default()
     };
     refused(base(), diffusion, "numerics.density_diffusion_delta");
+    let partition = Numerics {
+        partition_correction: true,
+        ..Default::default()
+    };
+    refused(base(), partition, "numerics.partition_correction");
 }

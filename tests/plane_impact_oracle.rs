@@ -95,11 +95,22 @@ fn impact(
 }
 
 fn errors(eos: EosKind, coupling: Coupling, v: f64, water_dx_mm: f64, rock_dx_mm: f64) -> Errors {
-    let (pi, exact) = impact(eos, v, water_dx_mm, rock_dx_mm);
     let numerics = Numerics {
         coupling,
         ..Default::default()
     };
+    errors_with(eos, numerics, v, water_dx_mm, rock_dx_mm)
+}
+
+fn errors_with(
+    eos: EosKind,
+    numerics: Numerics,
+    v: f64,
+    water_dx_mm: f64,
+    rock_dx_mm: f64,
+) -> Errors {
+    let coupling = numerics.coupling;
+    let (pi, exact) = impact(eos, v, water_dx_mm, rock_dx_mm);
     let r = common::run(&common::job(SceneSpec::PlaneImpact(pi), numerics, T_US));
     let f = r.final_state.expect("final state");
     let t = r.run.final_time_us * 1e-6;
@@ -300,6 +311,70 @@ fn tait_interface_stress() {
 #[test]
 fn mie_gruneisen_interface_stress() {
     check(EosKind::MieGruneisen, Coupling::InterfaceStress);
+}
+
+/// The partition correction (`numerics.partition_correction`) with the shock switch
+/// (`numerics.viscosity_switch`, which the linear EOS does not need): every case of the
+/// monolithic matrix at water/rock 0.25/0.125 mm has its contact-window peaks within 3 % of
+/// the exact value (without the correction the rock window reads −3.1 to −4.2 % at
+/// 100–300 m/s, the interface layer), band means within 3 %, the worse window error smaller
+/// than at 0.5/0.25 mm where that level misses 3 %, and energy never grows.
+#[test]
+fn partition_correction_matrix() {
+    let mut failures = Vec::new();
+    for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
+        let numerics = Numerics {
+            partition_correction: true,
+            viscosity_switch: eos != EosKind::Linear,
+            ..Default::default()
+        };
+        for v in VELOCITIES {
+            let f = errors_with(eos, numerics.clone(), v, 0.25, 0.125);
+            let c = errors_with(eos, numerics.clone(), v, 0.5, 0.25);
+            let mut fail = |ok: bool, what: String| {
+                if !ok {
+                    failures.push(format!("{eos:?} {v} m/s: {what}"));
+                }
+            };
+            fail(
+                f.window() < 0.03,
+                format!(
+                    "window peaks water {:+.2} %, rock {:+.2} %",
+                    f.window_water * 100.0,
+                    f.window_rock * 100.0
+                ),
+            );
+            fail(
+                f.water.abs() < 0.03 && f.rock.abs() < 0.03,
+                format!(
+                    "band means water {:+.2} %, rock {:+.2} %",
+                    f.water * 100.0,
+                    f.rock * 100.0
+                ),
+            );
+            // Where 0.5/0.25 mm misses the tolerance (13–15 % at 100–300 m/s, the corrected
+            // layer as deep as the window there) refinement must bring the error down; at
+            // 1234–2000 m/s both levels are within 0.6–2.2 %, the rock's window high by about
+            // its own stiffening (p = K(ρ/ρ0 − 1) against the oracle's acoustic ρ0 c_p: +0.9 /
+            // +2.1 % at 1234 / 2000 m/s, as v²), which refinement does not remove.
+            fail(
+                c.window() < 0.03 || f.window() < c.window(),
+                format!(
+                    "window error did not shrink: {:.4} → {:.4}",
+                    c.window(),
+                    f.window()
+                ),
+            );
+            fail(
+                f.energy_growth < 1e-9 && c.energy_growth < 1e-9,
+                format!(
+                    "energy grew: {:.2e} / {:.2e}",
+                    c.energy_growth, f.energy_growth
+                ),
+            );
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// The largest water row mean (particles grouped by their initial row) more than 1 mm above

@@ -101,6 +101,12 @@ pub struct Numerics {
     /// which the crest had partly hidden (README, Known limits).
     #[serde(skip_serializing_if = "is_false")]
     pub viscosity_switch: bool,
+    /// Correct the fluid–solid pair gradients so that the kernel's partition of unity holds
+    /// across the contact (`engine::terms::partition_correction`): the contact-window peaks
+    /// then lose the first-order error of the layer where water and rock of different spacings
+    /// meet. Plane scenes only. Default false.
+    #[serde(skip_serializing_if = "is_false")]
+    pub partition_correction: bool,
     /// Monaghan viscosity β. Default 2.
     pub viscosity_beta: f64,
     /// η²/h² in the viscosity denominator. Default 0.01.
@@ -151,6 +157,7 @@ impl Default for Numerics {
             contact: ContactMode::Surface,
             viscosity_alpha: 1.0,
             viscosity_switch: false,
+            partition_correction: false,
             viscosity_beta: 2.0,
             viscosity_eta2_h2: 0.01,
             viscosity_expansion: ViscosityExpansion::Solid,
@@ -335,6 +342,14 @@ impl Job {
                 ));
             }
         }
+        if self.numerics.partition_correction && self.numerics.coupling != Coupling::Monolithic {
+            return Err(bad(
+                "numerics.partition_correction",
+                "the partition correction is verified with `monolithic` coupling only; use \
+                 false with `interface_stress`"
+                    .into(),
+            ));
+        }
         let axisymmetric = self
             .scene
             .to_bodies()
@@ -354,6 +369,14 @@ impl Job {
                 return Err(bad(
                     "numerics.density_diffusion_delta",
                     "density diffusion is not available in an axisymmetric scene; use 0".into(),
+                ));
+            }
+            if self.numerics.partition_correction {
+                return Err(bad(
+                    "numerics.partition_correction",
+                    "the partition correction is not available in an axisymmetric scene yet; \
+                     use false"
+                        .into(),
                 ));
             }
         }

@@ -21,6 +21,7 @@ use super::terms::lysmer1969_absorbing::{self, Dashpot};
 use super::terms::molteni2009_density_diffusion::DensityDiffusion;
 use super::terms::momentum::StressDivergence;
 use super::terms::monaghan1992_viscosity::MonaghanViscosity;
+use super::terms::partition_correction;
 use super::terms::velocity_gradient::VelocityGradient;
 use super::terms::{at, Acc, Contrib, Derived, Fields, Pair, Term, TermSet};
 use rayon::prelude::*;
@@ -82,6 +83,8 @@ pub struct Scheme {
     ring_mass: bool,
     /// The fluids' viscosity shock switch (`numerics.viscosity_switch`, scenes with fluid).
     pub viscosity_switch: Option<ViscositySwitch>,
+    /// `numerics.partition_correction` in a scene with fluid and solid.
+    partition_correction: bool,
 }
 
 impl Scheme {
@@ -222,6 +225,7 @@ impl Scheme {
             axisymmetric: false,
             ring_mass: num.rz_pairs == super::job::RzPairs::RingMass,
             viscosity_switch: switch,
+            partition_correction: num.partition_correction && has_fluid && has_solid,
         }
     }
 
@@ -577,6 +581,23 @@ impl Scheme {
         self.derive(parts, s, d);
         self.interface_ghosts(parts, s, grid, d);
         self.ring_radii(parts, s, grid, d);
+        if self.partition_correction {
+            let (mut lx, mut ly) = (
+                std::mem::take(&mut d.lambda_x),
+                std::mem::take(&mut d.lambda_y),
+            );
+            partition_correction::multipliers(
+                &parts.props,
+                s,
+                grid,
+                self.kernel,
+                &d.vol,
+                contact,
+                &mut lx,
+                &mut ly,
+            );
+            (d.lambda_x, d.lambda_y) = (lx, ly);
+        }
         let props = &parts.props;
         let n = s.len();
         let ring = self.is_ring_mass();
@@ -988,7 +1009,7 @@ impl Scheme {
                         buf,
                         k,
                         L::mask(true),
-                        wall,
+                        (wall, false),
                         acc,
                         n,
                         mirror,
@@ -1003,6 +1024,9 @@ impl Scheme {
                 let (phase_j, mat_j) = unsafe { (at(&props.phase, j), at(&props.material, j)) };
                 let same = mat_j == mat_i;
                 let wall = phase_j == Phase::Wall;
+                // Fluid–solid pairs are never in a vector chunk (it holds i's material only).
+                let correct = self.partition_correction
+                    && partition_correction::corrected(props.phase[i], phase_j);
                 self.eval_pairs::<f64>(
                     f,
                     &row[phase_j.index()],
@@ -1010,7 +1034,7 @@ impl Scheme {
                     buf,
                     k,
                     same,
-                    wall,
+                    (wall, correct),
                     acc,
                     1,
                     mirror,
@@ -1033,7 +1057,7 @@ impl Scheme {
         buf: &Within,
         k: usize,
         same_material: L::Mask,
-        from_wall: bool,
+        (from_wall, correct): (bool, bool),
         acc: &mut Acc,
         n: usize,
         mirror: bool,
@@ -1042,7 +1066,10 @@ impl Scheme {
         let (dx, dy) = (L::load(&buf.dx, k), L::load(&buf.dy, k));
         // SAFETY: i < n, and the buffer holds neighbour indices from the cell grid, which was
         // built over the same n particles (asserted in `rates`): all below f.len().
-        let pair = unsafe { Pair::new(f, i, j, dx, dy, same_material, mirror) };
+        let mut pair = unsafe { Pair::new(f, i, j, dx, dy, same_material, mirror) };
+        if correct {
+            pair.correct_partition();
+        }
         let mut c = Contrib::empty();
         set.eval(&pair, &mut c);
         // Only ring-mass pairs write the hoop factor.

@@ -11,6 +11,7 @@ pub mod lysmer1969_absorbing;
 pub mod molteni2009_density_diffusion;
 pub mod momentum;
 pub mod monaghan1992_viscosity;
+pub mod partition_correction;
 pub mod velocity_gradient;
 
 use super::kernel::Kernel;
@@ -63,6 +64,10 @@ pub struct Derived {
     /// With the viscosity's shock switch: each particle's α
     /// ([`crate::engine::terms::cullen2010_viscosity_switch`]); zeros and unread without it.
     pub alpha: Vec<f64>,
+    /// With the partition correction: each particle's multipliers λ
+    /// ([`crate::engine::terms::partition_correction`]); zeros and unread without it.
+    pub lambda_x: Vec<f64>,
+    pub lambda_y: Vec<f64>,
 }
 
 impl Derived {
@@ -88,6 +93,8 @@ impl Derived {
             &mut self.inv_h,
             &mut self.inv_w_dp,
             &mut self.alpha,
+            &mut self.lambda_x,
+            &mut self.lambda_y,
         ] {
             super::particles::resize_zeroed(v, n, 0.0);
         }
@@ -142,6 +149,9 @@ pub enum Col {
     InvWDp,
     /// The particle's viscosity coefficient α (with the shock switch).
     Alpha,
+    /// The partition correction's multipliers λ (x, y parts).
+    LambdaX,
+    LambdaY,
 }
 
 impl Col {
@@ -201,6 +211,8 @@ impl<'a> Fields<'a> {
             d.inv_h.len(),
             d.inv_w_dp.len(),
             d.alpha.len(),
+            d.lambda_x.len(),
+            d.lambda_y.len(),
         ];
         assert!(
             lens.iter().all(|&l| l == n),
@@ -288,6 +300,8 @@ impl<'a> Fields<'a> {
             Col::Vol => &d.vol,
             Col::InvWDp => &d.inv_w_dp,
             Col::Alpha => &d.alpha,
+            Col::LambdaX => &d.lambda_x,
+            Col::LambdaY => &d.lambda_y,
         }
     }
 }
@@ -439,6 +453,18 @@ impl<'f, L: Lanes> Pair<'f, L> {
         } else {
             self.of_i(c) + self.of_j(c)
         }
+    }
+
+    /// The partition correction of a fluid–solid pair: its gradient times
+    /// `f_ij = 1 + (λ_i V_j − λ_j V_i)·∇W_ij` ([`crate::engine::terms::partition_correction`]).
+    #[inline(always)]
+    pub fn correct_partition(&mut self) {
+        let (vi, vj) = (self.of_i(Col::Vol), self.of_j(Col::Vol));
+        let f = L::splat(1.0)
+            + (self.of_i(Col::LambdaX) * vj - self.of_j(Col::LambdaX) * vi) * self.gx
+            + (self.of_i(Col::LambdaY) * vj - self.of_j(Col::LambdaY) * vi) * self.gy;
+        self.gx = self.gx * f;
+        self.gy = self.gy * f;
     }
 
     /// `f1_i = r_i/r̃_i` in every lane (ring-mass pairs only; 1 otherwise).
