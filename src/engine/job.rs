@@ -104,7 +104,8 @@ pub struct Numerics {
     /// Correct the fluid–solid pair gradients so that the kernel's partition of unity holds
     /// across the contact (`engine::terms::partition_correction`): the contact-window peaks
     /// then lose the first-order error of the layer where water and rock of different spacings
-    /// meet. Plane scenes only. Default false.
+    /// meet (verified on the plane impact from water/rock 0.25/0.125 mm). Plane scenes with
+    /// `monolithic` coupling only. Default false.
     #[serde(skip_serializing_if = "is_false")]
     pub partition_correction: bool,
     /// Monaghan viscosity β. Default 2.

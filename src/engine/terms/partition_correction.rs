@@ -1,40 +1,42 @@
 //! Partition correction of the fluid–solid pair gradients (`numerics.partition_correction`):
 //! symmetric factors on the gradients of the pairs between a fluid and a solid particle that
-//! make the kernel's partition of unity hold for their stress, `Σ_j V_j ∇̃W_ij = 0`, on every
-//! particle with neighbours across the contact.
+//! make the kernel's partition of unity hold across the contact, `n_i·Σ_j V_j ∇̃W_ij = 0`, on
+//! every particle with neighbours of the other phase (n_i its contact normal).
 //!
 //! Why: where water and rock of different spacings meet, a pair kernel of the mean smoothing
 //! length leaves the sums `D_i = Σ_j V_j ∇W_ij` of the particles within a support of the
 //! contact away from 0, so a uniform stress pushes them (the symmetric forms' self-term
-//! `2σ_i D_i/ρ_i`), and the stress settles to a layer that is wrong by O(1) within a support:
+//! `2σ_i D_i/ρ_i`) and the stress settles to a layer that is wrong by O(1) within a support:
 //! at water/rock 0.25/0.125 mm the top rock rows read 0.51 and 0.87 of the contact pressure.
-//! No single pair smoothing length can zero both sides (docs/contact_next.md). A free surface's
-//! `D_i` is physics (its traction) and is not touched: only particles with neighbours of the
-//! other phase are constrained.
+//! No single pair smoothing length can zero both sides (docs/contact_next.md).
 //!
 //! How: the gradient of a fluid–solid pair becomes `∇̃W_ij = f_ij ∇W_ij` with
 //!
-//! `f_ij = 1 + (λ_i V_j − λ_j V_i)·∇W_ij`,
+//! `f_ij = 1 + (μ_i V_j n_i − μ_j V_i n_j)·∇W_ij`,
 //!
 //! the least-norm change of the pairs' factors (`min Σ (f_ij − 1)²`) that meets the
-//! constraints: `f_ij = f_ji`, so every pair force stays antisymmetric (momentum exact), and
+//! constraints. `f_ij = f_ji`, so every pair force stays antisymmetric (momentum exact), and
 //! the fluid's continuity uses the same gradient, so the pair's pressure work stays stored.
-//! The multipliers λ_i (a vector per constrained particle) solve `(C Cᵀ + ε) λ = −D'` by
-//! conjugate gradients, `C` the constraints' matrix over the cross pairs. Two details make
-//! it solvable:
+//! `n_i` is the direction of i's partition sum over the other phase alone (the contact's
+//! normal): only that component is constrained, so a free surface across it, as at the edge of
+//! a jet on rock, keeps its traction (constraining the whole vector zeroed it too: the paper
+//! case's cut came out 14 mm wide instead of 6.5, with energy growth 2.3e-4). The multipliers
+//! solve `(C Cᵀ + ε) μ = −(n·D)'` by conjugate gradients, C the constraints' matrix over the
+//! cross pairs. Two details make it solvable:
 //!
-//! - antisymmetric factors cannot change `Σ_i V_i D_i` over the constrained set (its left
-//!   null vector is `V_i`), so that part of D is left (`D' = D − V (Σ V D)/(Σ V²)`, which in
-//!   a continuum vanishes: the set's two faces cancel);
+//! - antisymmetric factors cannot change `Σ_i V_i n_i·D_i` over a flat contact (then `V_i` is a
+//!   left null vector of C), so that part of the right-hand side is left out (in a continuum it
+//!   vanishes: the set's two faces cancel);
 //! - a particle that has just come within reach of the other body has a weak coupling and
-//!   would take a huge λ: `ε = 10⁻²` of the mean diagonal of `C Cᵀ` lets such a particle keep
-//!   part of its defect. Measured (plane impact, 0.25/0.125 mm, window peaks, linear water,
-//!   100 / 300 m/s): ε = 0 diverges at the first contact, ε = 10⁻² gives water +0.75 / −0.26 %,
-//!   rock −0.30 / −0.97 % with no energy growth, ε = 10⁻¹ +3.9 / +0.4 % and +3.8 / +0.5 % with
-//!   the energy growing 1.4 % at 100 m/s.
+//!   would take a huge μ (the run blew up at the first contact): `ε = 10⁻²` of the mean
+//!   diagonal of `C Cᵀ` lets it keep part of its defect. Measured with the whole-vector form
+//!   (plane impact, 0.25/0.125 mm, window peaks, linear water, 100 / 300 m/s): ε = 10⁻² water
+//!   +0.75 / −0.26 %, rock −0.30 / −0.97 %, no energy growth; ε = 10⁻¹ water +3.9 / +0.4 %,
+//!   rock +3.8 / +0.5 %, the energy growing 1.4 % at 100 m/s.
 //!
-//! Plane scenes only (the r–z mirror images are not in the sums yet); the constraints are
-//! solved serially, in a fixed order, so results are bit-identical for any thread count.
+//! Plane scenes with monolithic coupling only (the r–z mirror images and the interface ghosts
+//! are not in the sums yet); the constraints are solved serially, in a fixed order, so results
+//! are bit-identical for any thread count.
 
 use crate::engine::contact;
 use crate::engine::kernel::Kernel;
@@ -122,55 +124,83 @@ pub fn multipliers(
     if m == 0 {
         return;
     }
-    let mut slot = vec![usize::MAX; s.len()];
+    let (lambda, normals) = solve(&rows, s.len(), vol);
+    for ((row, mu), nrm) in rows.iter().zip(&lambda).zip(&normals) {
+        lx[row.i] = mu * nrm[0];
+        ly[row.i] = mu * nrm[1];
+    }
+}
+
+/// The multipliers μ along each constrained particle's contact normal n (the direction of its
+/// partition sum over the other phase) and those normals: `(C Cᵀ + ε) μ = −(n·D)'`.
+fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
+    let m = rows.len();
+    let mut slot = vec![usize::MAX; n];
     for (k, row) in rows.iter().enumerate() {
         slot[row.i] = k;
     }
-    let (mut sx, mut sy, mut vv, mut diag) = (0.0, 0.0, 0.0, 0.0);
-    for row in &rows {
-        let v = vol[row.i];
-        sx += v * row.defect[0];
-        sy += v * row.defect[1];
-        vv += v * v;
-        for &(j, gx, gy) in &row.pairs {
-            diag += vol[j] * vol[j] * (gx * gx + gy * gy);
-        }
-    }
-    let eps = REGULARISATION * diag / (2.0 * m as f64);
-    let b: Vec<[f64; 2]> = rows
+    let normals: Vec<[f64; 2]> = rows
         .iter()
         .map(|r| {
-            let v = vol[r.i] / vv;
-            [-(r.defect[0] - sx * v), -(r.defect[1] - sy * v)]
+            let (mut cx, mut cy) = (0.0, 0.0);
+            for &(j, gx, gy) in &r.pairs {
+                cx += vol[j] * gx;
+                cy += vol[j] * gy;
+            }
+            let l = cx.hypot(cy);
+            if l > 0.0 {
+                [cx / l, cy / l]
+            } else {
+                [0.0, 0.0]
+            }
         })
         .collect();
-    // (C Cᵀ + ε) λ: row a gets Σ_j V_j ∇W_aj [V_j ∇W_aj·λ_a − V_a ∇W_aj·λ_j] + ε λ_a.
-    let apply = |lam: &[[f64; 2]], out: &mut [[f64; 2]]| {
-        for (k, row) in rows.iter().enumerate() {
-            let (la, va) = (lam[k], vol[row.i]);
-            let mut o = [eps * la[0], eps * la[1]];
-            for &(j, gx, gy) in &row.pairs {
-                let lj = match slot[j] {
-                    usize::MAX => [0.0, 0.0],
-                    q => lam[q],
+    let nrm = |j: usize| match slot[j] {
+        usize::MAX => [0.0, 0.0],
+        q => normals[q],
+    };
+    let (mut s, mut vv, mut diag) = (0.0, 0.0, 0.0);
+    for (k, r) in rows.iter().enumerate() {
+        let v = vol[r.i];
+        let nd = normals[k][0] * r.defect[0] + normals[k][1] * r.defect[1];
+        s += v * nd;
+        vv += v * v;
+        for &(j, gx, gy) in &r.pairs {
+            let c = vol[j] * (normals[k][0] * gx + normals[k][1] * gy);
+            diag += c * c;
+        }
+    }
+    let eps = REGULARISATION * diag / m as f64;
+    let b: Vec<f64> = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let nd = normals[k][0] * r.defect[0] + normals[k][1] * r.defect[1];
+            -(nd - s * vol[r.i] / vv)
+        })
+        .collect();
+    let apply = |mu: &[f64], out: &mut [f64]| {
+        for (k, r) in rows.iter().enumerate() {
+            let (na, va) = (normals[k], vol[r.i]);
+            let mut o = eps * mu[k];
+            for &(j, gx, gy) in &r.pairs {
+                let nj = nrm(j);
+                let muj = match slot[j] {
+                    usize::MAX => 0.0,
+                    q => mu[q],
                 };
-                let t = vol[j] * (gx * la[0] + gy * la[1]) - va * (gx * lj[0] + gy * lj[1]);
-                o[0] += vol[j] * gx * t;
-                o[1] += vol[j] * gy * t;
+                let ca = na[0] * gx + na[1] * gy;
+                let t = mu[k] * vol[j] * ca - muj * va * (nj[0] * gx + nj[1] * gy);
+                o += vol[j] * ca * t;
             }
             out[k] = o;
         }
     };
-    let dot = |a: &[[f64; 2]], c: &[[f64; 2]]| -> f64 {
-        a.iter()
-            .zip(c)
-            .map(|(x, y)| x[0] * y[0] + x[1] * y[1])
-            .sum()
-    };
-    let mut x = vec![[0.0; 2]; m];
+    let dot = |a: &[f64], c: &[f64]| -> f64 { a.iter().zip(c).map(|(x, y)| x * y).sum() };
+    let mut x = vec![0.0; m];
     let mut r = b.clone();
     let mut p = r.clone();
-    let mut ap = vec![[0.0; 2]; m];
+    let mut ap = vec![0.0; m];
     let mut rr = dot(&r, &r);
     let stop = TOLERANCE * TOLERANCE * rr;
     for _ in 0..MAX_ITERATIONS {
@@ -179,28 +209,20 @@ pub fn multipliers(
         }
         apply(&p, &mut ap);
         let pap = dot(&p, &ap);
-        // Stop on a zero or non-finite curvature (nothing left to reduce, or a NaN state).
         if pap.is_nan() || pap <= 0.0 {
             break;
         }
         let alpha = rr / pap;
         for k in 0..m {
-            for c in 0..2 {
-                x[k][c] += alpha * p[k][c];
-                r[k][c] -= alpha * ap[k][c];
-            }
+            x[k] += alpha * p[k];
+            r[k] -= alpha * ap[k];
         }
         let rr_next = dot(&r, &r);
         let beta = rr_next / rr;
         rr = rr_next;
         for k in 0..m {
-            for c in 0..2 {
-                p[k][c] = r[k][c] + beta * p[k][c];
-            }
+            p[k] = r[k] + beta * p[k];
         }
     }
-    for (row, l) in rows.iter().zip(&x) {
-        lx[row.i] = l[0];
-        ly[row.i] = l[1];
-    }
+    (x, normals)
 }
