@@ -211,8 +211,9 @@ fn momentum_balance_closes_with_the_wall_impulse_apart() {
 }
 
 /// Verification 5: the same job gives bit-identical results with 1, 2 and 3 threads: the paper
-/// case, a fine one (50 592 particles) whose cell sort and energy sums run in pieces, and the
-/// paper case with Tait water and the viscosity's shock switch.
+/// case, a fine one (50 592 particles) whose cell sort and energy sums run in pieces, the
+/// paper case with Tait water and the viscosity's shock switch, and a plane impact with the
+/// partition correction.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     let fine = common::job(
@@ -232,10 +233,24 @@ fn one_and_two_threads_agree_bit_for_bit() {
     if let SceneSpec::JetOnBlock(s) = &mut switched.scene {
         s.water.eos = jetcut::engine::material::EosKind::Tait;
     }
+    // The partition correction (its constraints gathered in parallel, solved serially).
+    let corrected = common::job(
+        SceneSpec::PlaneImpact(jetcut::engine::scene::PlaneImpact {
+            velocity_m_s: 885.0,
+            gap_mm: 0.1,
+            ..Default::default()
+        }),
+        Numerics {
+            partition_correction: true,
+            ..Default::default()
+        },
+        1.0,
+    );
     for (job, threads) in [
         (paper(885.0, 1.0, 1.0), &[1, 2][..]),
         (fine, &[1, 2, 3]),
         (switched, &[1, 2, 3]),
+        (corrected, &[1, 2, 3]),
     ] {
         let go = |n: usize| common::run_on_threads(&job, n);
         let (a, n) = go(threads[0]);
@@ -337,7 +352,7 @@ fn grady_kipp_is_weaker_than_static_at_high_rate_only() {
 /// The AVX2 vector lanes change no bit of the result (paper case to 4.2 µs: water, rock,
 /// fluid–solid pairs through both paths, and artificial stress), with and without quiescent
 /// skipping, with the interface-stress coupling and density diffusion, periodic, with ring-mass
-/// r–z pairs and with the viscosity's shock switch.
+/// r–z pairs, with the viscosity's shock switch and with the partition correction.
 #[test]
 fn vector_lanes_are_bit_identical() {
     if !jetcut::engine::lanes::avx2_available() {
@@ -375,6 +390,10 @@ fn vector_lanes_are_bit_identical() {
     let mut switched = paper(885.0, 0.2, 2.0);
     switched.numerics.viscosity_switch = true;
     jobs.push(switched);
+    // The partition correction (fluid–solid pairs, which take the scalar path).
+    let mut corrected = paper(885.0, 0.2, 2.0);
+    corrected.numerics.partition_correction = true;
+    jobs.push(corrected);
     for job in &jobs {
         assert!(
             go(job, true) == go(job, false),
