@@ -402,6 +402,10 @@ fn crest(eos: EosKind, v: f64, switch: bool) -> f64 {
         .filter(|(y, _, n)| y / n > y_int + 1.0)
         .map(|(_, p, n)| p / n)
         .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        top.is_finite(),
+        "{eos:?} {v} m/s: no water row more than 1 mm above the contact"
+    );
     let c = top / exact.pressure_pa - 1.0;
     eprintln!(
         "{eos:?} {v} m/s, switch {switch}: crest {:+.2} %",

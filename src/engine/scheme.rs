@@ -1068,6 +1068,8 @@ impl Scheme {
         // built over the same n particles (asserted in `rates`): all below f.len().
         let mut pair = unsafe { Pair::new(f, i, j, dx, dy, same_material, mirror) };
         if correct {
+            // Refused in r–z scenes (`Job::validate`): no mirror pair is corrected.
+            debug_assert!(!mirror, "partition correction on a mirror pair");
             pair.correct_partition();
         }
         let mut c = Contrib::empty();

@@ -43,7 +43,7 @@ pub struct ViscositySwitch {
 /// its own c ≈ 1.7 times that ahead (measured through a Tait front at 885 m/s), which makes
 /// K ≈ 3.4. Measured crests behind Tait shocks at 300 / 885 / 2000 m/s (largest water row mean
 /// 1 mm or more above the contact over the median of the loaded rows, 3 µs, 0.25/0.125 mm):
-/// K = 3: 1.7 / 3.0 / 1.9 %, K = 3.5: 2.1 / 1.3 / 1.2 %, K = 4: 1.0 / 1.0 / 0.9 % (0.125/0.0625
+/// K = 3: 1.7 / 3.0 / 1.9 %, K = 3.5: 2.1 / 1.3 / 1.2 %, K = 4: 0.9 / 1.0 / 0.8 % (0.125/0.0625
 /// mm: 1.2 / 1.4 / 0.8 %), against 6.2 / 14.3 / 15.7 % with α = 1 fixed; the upper end of the
 /// estimate is taken.
 pub const GAIN: f64 = 4.0;
@@ -72,8 +72,8 @@ impl ViscositySwitch {
         vec![self.alpha0; n]
     }
 
-    /// One step `dt` of each fluid particle's α from the rates `drho` at the step's start
-    /// (state `s`, sound speeds `c`).
+    /// One step `dt` of each fluid particle's α from the continuity rates `drho` of the
+    /// corrector's evaluation, at its (predicted) state `s` with sound speeds `c`.
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &self,

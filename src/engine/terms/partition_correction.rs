@@ -24,9 +24,13 @@
 //! solve `(C Cᵀ + ε) μ = −(n·D)'` by conjugate gradients, C the constraints' matrix over the
 //! cross pairs. Two details make it solvable:
 //!
-//! - antisymmetric factors cannot change `Σ_i V_i n_i·D_i` over a flat contact (then `V_i` is a
-//!   left null vector of C), so that part of the right-hand side is left out (in a continuum it
-//!   vanishes: the set's two faces cancel);
+//! - the part of the right-hand side along `V_i` is left out. This was derived for the
+//!   whole-vector form, where `V_i` is a left null vector of C (antisymmetric factors cannot
+//!   change `Σ_i V_i D_i`); for the normal-only form the null vector of a flat contact is
+//!   `V_i s_i` instead (s = +1 on fluid, −1 on solid particles, whose normals are opposite),
+//!   so this projection is only approximate there, and ε keeps the solve well-posed; measured
+//!   with it as it is (a review's model of a flat 2:1 contact put the projected part at ~1 %
+//!   of |n·D|);
 //! - a particle that has just come within reach of the other body has a weak coupling and
 //!   would take a huge μ (the run blew up at the first contact): `ε = 10⁻²` of the mean
 //!   diagonal of `C Cᵀ` lets it keep part of its defect. Measured with the whole-vector form
