@@ -354,9 +354,10 @@ fn partition_correction_matrix() {
             );
             // Where 0.5/0.25 mm misses the tolerance (13–15 % at 100–300 m/s, the corrected
             // layer as deep as the window there) refinement must bring the error down; at
-            // 1234–2000 m/s both levels are within 3 %, the rock's window high by about its
-            // own stiffening (p = K(ρ/ρ0 − 1) against the oracle's acoustic ρ0 c_p: +0.2 to
-            // +0.8 / +1.4 to +1.7 % at 1234 / 2000 m/s, growing as v²), which refinement does
+            // 1234–2000 m/s both levels are within 3 % and the rock's window stays high by
+            // +0.2 to +0.8 / +1.4 to +1.7 % at 1234 / 2000 m/s at both, growing as v²: most
+            // likely the rock's own stiffening (p = K(ρ/ρ0 − 1) against the oracle's acoustic
+            // ρ0 c_p; not yet checked against a nonlinear-rock oracle), which refinement does
             // not remove.
             fail(
                 c.window() < 0.03 || f.window() < c.window(),

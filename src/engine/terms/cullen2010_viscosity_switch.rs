@@ -27,10 +27,6 @@ use crate::engine::particles::{Phase, Props, State};
 pub struct ViscositySwitch {
     /// α_0: the floor, and every solid's and wall's α.
     pub alpha0: f64,
-    /// K of `α_loc = K √(N Δu/c)` ([`GAIN`]).
-    pub gain: f64,
-    /// ℓ of the decay time `h/(ℓ c)` ([`DECAY`]).
-    pub decay: f64,
     /// Largest α: `max(α_0, 1/C)`, C the Courant number ([`ViscositySwitch::new`]).
     pub cap: f64,
 }
@@ -61,8 +57,6 @@ impl ViscositySwitch {
     pub fn new(alpha0: f64, cfl: f64) -> ViscositySwitch {
         ViscositySwitch {
             alpha0,
-            gain: GAIN,
-            decay: DECAY,
             cap: alpha0.max(1.0 / cfl),
         }
     }
@@ -96,11 +90,11 @@ impl ViscositySwitch {
             let rho = s.rho[i];
             let du = props.h[i] * (drho[i] / rho).max(0.0);
             let n = f.nonlinearity(rho, s.e[i]);
-            let loc = (self.gain * (n * du / c[i]).max(0.0).sqrt()).clamp(self.alpha0, self.cap);
+            let loc = (GAIN * (n * du / c[i]).max(0.0).sqrt()).clamp(self.alpha0, self.cap);
             *a = if loc >= *a {
                 loc
             } else {
-                loc + (*a - loc) * (-self.decay * c[i] * dt / props.h[i]).exp()
+                loc + (*a - loc) * (-DECAY * c[i] * dt / props.h[i]).exp()
             };
         });
     }

@@ -163,11 +163,16 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
         usize::MAX => [0.0, 0.0],
         q => normals[q],
     };
+    // n·D of each row.
+    let nd: Vec<f64> = rows
+        .iter()
+        .zip(&normals)
+        .map(|(r, n)| n[0] * r.defect[0] + n[1] * r.defect[1])
+        .collect();
     let (mut s, mut vv, mut diag) = (0.0, 0.0, 0.0);
     for (k, r) in rows.iter().enumerate() {
         let v = vol[r.i];
-        let nd = normals[k][0] * r.defect[0] + normals[k][1] * r.defect[1];
-        s += v * nd;
+        s += v * nd[k];
         vv += v * v;
         for &(j, gx, gy) in &r.pairs {
             let c = vol[j] * (normals[k][0] * gx + normals[k][1] * gy);
@@ -178,10 +183,7 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
     let b: Vec<f64> = rows
         .iter()
         .enumerate()
-        .map(|(k, r)| {
-            let nd = normals[k][0] * r.defect[0] + normals[k][1] * r.defect[1];
-            -(nd - s * vol[r.i] / vv)
-        })
+        .map(|(k, r)| -(nd[k] - s * vol[r.i] / vv))
         .collect();
     let apply = |mu: &[f64], out: &mut [f64]| {
         for (k, r) in rows.iter().enumerate() {
