@@ -82,7 +82,7 @@ fn impact(
         eos,
         ..Default::default()
     };
-    let pi = PlaneImpact {
+    let mut pi = PlaneImpact {
         velocity_m_s: v,
         gap_mm: GAP_MM,
         water_dx_mm,
@@ -91,6 +91,11 @@ fn impact(
         ..Default::default()
     };
     let exact = oracle::plane_impact(&Fluid::from_spec(&water), &Solid::from_spec(&pi.rock), v);
+    // A water column deep enough that the shock does not reach its free top within the run,
+    // with a quarter to spare: at 2000 m/s Mie–Grüneisen's shock (4.4 km/s) crossed the
+    // template's 16 mm at 3.6 µs, and the release from the top fell into the water band.
+    let depth = 1.25 * exact.shock_speed_m_s * T_US * 1e-3;
+    pi.water_depth_mm = pi.water_depth_mm.max(depth.ceil());
     (pi, exact)
 }
 
@@ -314,18 +319,18 @@ fn mie_gruneisen_interface_stress() {
 }
 
 /// The partition correction (`numerics.partition_correction`) with the shock switch
-/// (`numerics.viscosity_switch`, which the linear EOS does not need): every case of the
-/// monolithic matrix at water/rock 0.25/0.125 mm has its contact-window peaks within 3 % of
-/// the exact value (without the correction the rock window reads −3.1 to −4.2 % at
-/// 100–300 m/s, the interface layer), band means within 3 %, the worse window error smaller
-/// than at 0.5/0.25 mm where that level misses 3 %, and energy never grows.
-#[test]
-fn partition_correction_matrix() {
+/// (`numerics.viscosity_switch`), for `coupling`: every case of the matrix at water/rock
+/// 0.25/0.125 mm has its contact-window peaks within `tol` of the exact value (without the
+/// correction the monolithic rock window reads −3.3 to −4.2 % at 100–300 m/s, the interface
+/// layer), band means within `tol`, the worse window error smaller than at 0.5/0.25 mm where
+/// that level misses `tol`, and energy never grows.
+fn corrected_matrix(coupling: Coupling, tol: f64) {
     let mut failures = Vec::new();
     for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
         let numerics = Numerics {
+            coupling,
             partition_correction: true,
-            viscosity_switch: eos != EosKind::Linear,
+            viscosity_switch: true,
             ..Default::default()
         };
         for v in VELOCITIES {
@@ -337,7 +342,7 @@ fn partition_correction_matrix() {
                 }
             };
             fail(
-                f.window() < 0.03,
+                f.window() < tol,
                 format!(
                     "window peaks water {:+.2} %, rock {:+.2} %",
                     f.window_water * 100.0,
@@ -345,22 +350,19 @@ fn partition_correction_matrix() {
                 ),
             );
             fail(
-                f.water.abs() < 0.03 && f.rock.abs() < 0.03,
+                f.water.abs() < tol && f.rock.abs() < tol,
                 format!(
                     "band means water {:+.2} %, rock {:+.2} %",
                     f.water * 100.0,
                     f.rock * 100.0
                 ),
             );
-            // Where 0.5/0.25 mm misses the tolerance (13–15 % at 100–300 m/s, the corrected
-            // layer as deep as the window there) refinement must bring the error down; at
-            // 1234–2000 m/s both levels are within 3 % and the rock's window stays high by
-            // +0.2 to +0.8 / +1.4 to +1.7 % at 1234 / 2000 m/s at both, growing as v²: most
-            // likely the rock's own stiffening (p = K(ρ/ρ0 − 1) against the oracle's acoustic
-            // ρ0 c_p; not yet checked against a nonlinear-rock oracle), which refinement does
-            // not remove.
+            // Where 0.5/0.25 mm misses the tolerance (monolithic: the rock window +13 to
+            // +21 % at 100–2000 m/s for linear water, at 100–300 m/s for the others: a
+            // start-up transient of the corrected layer, as deep as the window there)
+            // refinement must bring the error down.
             fail(
-                c.window() < 0.03 || f.window() < c.window(),
+                c.window() < tol || f.window() < c.window(),
                 format!(
                     "window error did not shrink: {:.4} → {:.4}",
                     c.window(),
@@ -376,7 +378,21 @@ fn partition_correction_matrix() {
             );
         }
     }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{coupling:?}:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn partition_correction_monolithic() {
+    corrected_matrix(Coupling::Monolithic, 0.03);
+}
+
+#[test]
+fn partition_correction_interface_stress() {
+    corrected_matrix(Coupling::InterfaceStress, 0.05);
 }
 
 /// The largest water row mean (particles grouped by their initial row) more than 1 mm above

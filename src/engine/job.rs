@@ -101,11 +101,11 @@ pub struct Numerics {
     /// which the crest had partly hidden (README, Known limits).
     #[serde(skip_serializing_if = "is_false")]
     pub viscosity_switch: bool,
-    /// Correct the fluid–solid pair gradients so that the kernel's partition of unity holds
-    /// across the contact (`engine::terms::partition_correction`): the contact-window peaks
+    /// Correct the pair gradients near a fluid–solid contact so that the kernel's partition of
+    /// unity holds across it (`engine::terms::partition_correction`): the contact-window peaks
     /// then lose the first-order error of the layer where water and rock of different spacings
-    /// meet (verified on the plane impact from water/rock 0.25/0.125 mm). Plane scenes with
-    /// `monolithic` coupling only. Default false.
+    /// meet (verified on the plane impact from water/rock 0.25/0.125 mm, either coupling).
+    /// Plane scenes only. Default false.
     #[serde(skip_serializing_if = "is_false")]
     pub partition_correction: bool,
     /// Monaghan viscosity β. Default 2.
@@ -342,14 +342,6 @@ impl Job {
                     ),
                 ));
             }
-        }
-        if self.numerics.partition_correction && self.numerics.coupling != Coupling::Monolithic {
-            return Err(bad(
-                "numerics.partition_correction",
-                "the partition correction is verified with `monolithic` coupling only; use \
-                 false with `interface_stress`"
-                    .into(),
-            ));
         }
         let axisymmetric = self
             .scene

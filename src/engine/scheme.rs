@@ -582,9 +582,10 @@ impl Scheme {
         self.interface_ghosts(parts, s, grid, d);
         self.ring_radii(parts, s, grid, d);
         if self.partition_correction {
-            let (mut lx, mut ly) = (
+            let (mut lx, mut ly, mut on) = (
                 std::mem::take(&mut d.lambda_x),
                 std::mem::take(&mut d.lambda_y),
+                std::mem::take(&mut d.constrained),
             );
             partition_correction::multipliers(
                 &parts.props,
@@ -595,8 +596,9 @@ impl Scheme {
                 contact,
                 &mut lx,
                 &mut ly,
+                &mut on,
             );
-            (d.lambda_x, d.lambda_y) = (lx, ly);
+            (d.lambda_x, d.lambda_y, d.constrained) = (lx, ly, on);
         }
         let props = &parts.props;
         let n = s.len();
@@ -985,6 +987,8 @@ impl Scheme {
         }
         count.0 += nb as u64;
         let mat_i = props.material[i];
+        // The partition correction touches the pairs of constrained particles only.
+        let correct = self.partition_correction && f.col(super::terms::Col::Constrained)[i] != 0.0;
         let mut k = 0;
         while k < nb {
             let n = (nb - k).min(L::LANES);
@@ -1009,7 +1013,7 @@ impl Scheme {
                         buf,
                         k,
                         L::mask(true),
-                        (wall, false),
+                        (wall, correct),
                         acc,
                         n,
                         mirror,
@@ -1025,8 +1029,6 @@ impl Scheme {
                 let same = mat_j == mat_i;
                 let wall = phase_j == Phase::Wall;
                 // Fluid–solid pairs are never in a vector chunk (it holds i's material only).
-                let correct = self.partition_correction
-                    && partition_correction::corrected(props.phase[i], phase_j);
                 self.eval_pairs::<f64>(
                     f,
                     &row[phase_j.index()],

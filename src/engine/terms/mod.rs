@@ -68,6 +68,9 @@ pub struct Derived {
     /// ([`crate::engine::terms::partition_correction`]); zeros and unread without it.
     pub lambda_x: Vec<f64>,
     pub lambda_y: Vec<f64>,
+    /// With the partition correction: 1 on the constrained particles (those with neighbours
+    /// of the other phase), 0 elsewhere; a pair is corrected where both are constrained.
+    pub constrained: Vec<f64>,
 }
 
 impl Derived {
@@ -95,6 +98,7 @@ impl Derived {
             &mut self.alpha,
             &mut self.lambda_x,
             &mut self.lambda_y,
+            &mut self.constrained,
         ] {
             super::particles::resize_zeroed(v, n, 0.0);
         }
@@ -152,6 +156,8 @@ pub enum Col {
     /// The partition correction's multipliers λ (x, y parts).
     LambdaX,
     LambdaY,
+    /// 1 on the partition correction's constrained particles, else 0.
+    Constrained,
 }
 
 impl Col {
@@ -213,6 +219,7 @@ impl<'a> Fields<'a> {
             d.alpha.len(),
             d.lambda_x.len(),
             d.lambda_y.len(),
+            d.constrained.len(),
         ];
         assert!(
             lens.iter().all(|&l| l == n),
@@ -302,6 +309,7 @@ impl<'a> Fields<'a> {
             Col::Alpha => &d.alpha,
             Col::LambdaX => &d.lambda_x,
             Col::LambdaY => &d.lambda_y,
+            Col::Constrained => &d.constrained,
         }
     }
 }
@@ -455,14 +463,17 @@ impl<'f, L: Lanes> Pair<'f, L> {
         }
     }
 
-    /// The partition correction of a fluid–solid pair: its gradient times
-    /// `f_ij = 1 + (λ_i V_j − λ_j V_i)·∇W_ij` ([`crate::engine::terms::partition_correction`]).
+    /// The partition correction of a pair whose i is constrained: its gradient times
+    /// `f_ij = 1 + (λ_i V_j − λ_j V_i)·∇W_ij` in the lanes whose j is constrained too, unchanged
+    /// in the others ([`crate::engine::terms::partition_correction`]).
     #[inline(always)]
     pub fn correct_partition(&mut self) {
         let (vi, vj) = (self.of_i(Col::Vol), self.of_j(Col::Vol));
         let f = L::splat(1.0)
             + (self.of_i(Col::LambdaX) * vj - self.of_j(Col::LambdaX) * vi) * self.gx
             + (self.of_i(Col::LambdaY) * vj - self.of_j(Col::LambdaY) * vi) * self.gy;
+        let free = self.of_j(Col::Constrained).eq(L::splat(0.0));
+        let f = L::select(free, L::splat(1.0), f);
         self.gx = self.gx * f;
         self.gy = self.gy * f;
     }

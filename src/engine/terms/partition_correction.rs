@@ -1,7 +1,7 @@
-//! Partition correction of the fluid–solid pair gradients (`numerics.partition_correction`):
-//! symmetric factors on the gradients of the pairs between a fluid and a solid particle that
-//! make the kernel's partition of unity hold across the contact, `n_i·Σ_j V_j ∇̃W_ij = 0`, on
-//! every particle with neighbours of the other phase (n_i its contact normal).
+//! Partition correction of the pair gradients at a fluid–solid contact
+//! (`numerics.partition_correction`): symmetric factors on the gradients of the pairs near the
+//! contact that make the kernel's partition of unity hold across it, `n_i·Σ_j V_j ∇̃W_ij = 0`,
+//! on every particle with neighbours of the other phase (n_i its contact normal).
 //!
 //! Why: where water and rock of different spacings meet, a pair kernel of the mean smoothing
 //! length leaves the sums `D_i = Σ_j V_j ∇W_ij` of the particles within a support of the
@@ -10,27 +10,43 @@
 //! at water/rock 0.25/0.125 mm the top rock rows read 0.51 and 0.87 of the contact pressure.
 //! No single pair smoothing length can zero both sides (docs/contact_next.md).
 //!
-//! How: the gradient of a fluid–solid pair becomes `∇̃W_ij = f_ij ∇W_ij` with
+//! How: the constrained particles are those with a neighbour of the other phase and no free
+//! surface within their support (position divergence `∇·r ≥ 1.5`, the detector of Lee et al.
+//! 2008; 1.9–2.4 at the flat 2:1 contact, about 1 at a free surface). There the partition sum
+//! is physics, not error: a water sheet spreading along the rock has air above it, and
+//! constraining the rock beneath it made that free surface push, so the paper case's elastic
+//! slot jet clumped at rock 0.0625 mm. The gradient
+//! of every pair of two constrained particles (across the contact or within one phase) becomes
+//! `∇̃W_ij = f_ij ∇W_ij` with
 //!
 //! `f_ij = 1 + (μ_i V_j n_i − μ_j V_i n_j)·∇W_ij`,
 //!
-//! the least-norm change of the pairs' factors (`min Σ (f_ij − 1)²`) that meets the
-//! constraints. `f_ij = f_ji`, so every pair force stays antisymmetric (momentum exact), and
-//! the fluid's continuity uses the same gradient, so the pair's pressure work stays stored.
-//! `n_i` is the direction of i's partition sum over the other phase alone (the contact's
-//! normal): only that component is constrained, so a free surface across it, as at the edge of
-//! a jet on rock, keeps its traction (constraining the whole vector zeroed it too: the paper
-//! case's cut came out 14 mm wide instead of 6.5, with energy growth 2.3e-4). The multipliers
-//! solve `(C Cᵀ + ε) μ = −(n·D)'` by conjugate gradients, C the constraints' matrix over the
-//! cross pairs. Two details make it solvable:
+//! the least-norm change of those pairs' factors (`min Σ (f_ij − 1)²`) that meets the
+//! constraints; every other pair keeps its gradient. `f_ij = f_ji`, so every pair force stays
+//! antisymmetric (momentum exact), and the continuity and stress rates use the same gradient,
+//! so the pair's work stays stored. `n_i` is the direction of i's partition sum over the
+//! other phase alone (the contact's normal): only that component is constrained, so a free
+//! surface across it, as at the edge of a jet on rock, keeps its traction (constraining the
+//! whole vector zeroed it too: the paper case's cut came out 14 mm wide instead of 6.5, with
+//! energy growth 2.3e-4).
 //!
-//! - the part of the right-hand side along `V_i` is left out. This was derived for the
-//!   whole-vector form, where `V_i` is a left null vector of C (antisymmetric factors cannot
-//!   change `Σ_i V_i D_i`); for the normal-only form the null vector of a flat contact is
-//!   `V_i s_i` instead (s = +1 on fluid, −1 on solid particles, whose normals are opposite),
-//!   so this projection is only approximate there, and ε keeps the solve well-posed; measured
-//!   with it as it is (a review's model of a flat 2:1 contact put the projected part at ~1 %
-//!   of |n·D|);
+//! The pairs within each phase are what keep the factors moderate: with the cross pairs alone
+//! a rock particle two rows below the contact, coupled to the water only near the edge of the
+//! support, had to fix its defect on a few weak pairs, and the factors ranged over
+//! −0.54…2.30 (plane impact, Tait, 2000 m/s, 0.25/0.125 mm), reversing some pair forces:
+//! with `interface_stress` at 2000 m/s (Mie–Grüneisen) the water clumped at 3.0 µs, and
+//! clipping the factors at 0 or 0.5 let particles interpenetrate or the energy grow
+//! (4.9e-3 at 100 m/s). With the same-phase pairs the measured range is 0.42…1.27 there and
+//! 0.69…1.27 at 100 m/s.
+//!
+//! The multipliers solve `(C Cᵀ + ε) μ = −(n·D)'` by conjugate gradients, C the constraints'
+//! matrix over the corrected pairs. Two details make it solvable:
+//!
+//! - a flat contact's constraints have the left null vector `w_i = V_i s_i` (s = +1 on fluid,
+//!   −1 on solid particles, whose normals are opposite): no symmetric factors can change
+//!   `Σ_i w_i n_i·D_i`. That part of the right-hand side is left out. (Projecting along `V_i`
+//!   instead, the null vector of the whole-vector form, left 10–44 % of the defect's norm
+//!   uncorrected; along `V_i s_i` the part left out is 0.5–2 %.);
 //! - a particle that has just come within reach of the other body has a weak coupling and
 //!   would take a huge μ (the run blew up at the first contact): `ε = 10⁻²` of the mean
 //!   diagonal of `C Cᵀ` lets it keep part of its defect. Measured with the whole-vector form
@@ -38,9 +54,16 @@
 //!   +0.75 / −0.26 %, rock −0.30 / −0.97 %, no energy growth; ε = 10⁻¹ water +3.9 / +0.4 %,
 //!   rock +3.8 / +0.5 %, the energy growing 1.4 % at 100 m/s.
 //!
-//! Plane scenes with monolithic coupling only (the r–z mirror images and the interface ghosts
-//! are not in the sums yet); the constraints are solved serially, in a fixed order, so results
-//! are bit-identical for any thread count.
+//! Verified on the plane impact only (`tests/plane_impact_oracle.rs`), where it holds the
+//! contact-window peaks within 3 % from 0.25/0.125 mm. On a jet it is not yet an improvement:
+//! the paper's slot jet on elastic granite at 885 m/s (rock window peak in GPa at rock
+//! spacing 0.25 / 0.125 / 0.0625 mm) reads 1.71 / 1.64 / 1.43 with it and the shock switch,
+//! against 1.36 / 1.31 / 1.33 without either, the start-up overshoot the plane impact shows at
+//! 0.5/0.25 mm (+13 to +21 %) at first contact (docs/contact_next.md).
+//!
+//! Plane scenes (the r–z mirror images are not in the sums yet), either coupling (the
+//! interface stress uses the same pair gradient); the constraints are solved serially, in a
+//! fixed order, so results are bit-identical for any thread count.
 
 use crate::engine::contact;
 use crate::engine::kernel::Kernel;
@@ -48,30 +71,39 @@ use crate::engine::neighbours::CellGrid;
 use crate::engine::particles::{Phase, Props, State};
 use rayon::prelude::*;
 
+/// The free-surface detector of Lee et al. (2008, J. Comput. Phys. 227, 8417): a particle
+/// whose position divergence `∇·r = −Σ_j V_j r_ij·∇W_ij` (2 inside a 2D body) is below this
+/// has a free surface within its support, and is not constrained.
+pub const FREE_SURFACE_DIV_R: f64 = 1.5;
+
 /// ε relative to the mean diagonal of `C Cᵀ`.
 pub const REGULARISATION: f64 = 1e-2;
 /// Conjugate-gradient stop: residual below this fraction of the right-hand side's norm.
 const TOLERANCE: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 500;
 
-/// Whether a pair of these phases is corrected: a fluid and a solid.
+/// Whether a pair of these phases crosses the contact: a fluid and a solid.
 #[inline(always)]
-pub fn corrected(a: Phase, b: Phase) -> bool {
+pub fn across(a: Phase, b: Phase) -> bool {
     matches!(
         (a, b),
         (Phase::Fluid, Phase::Solid) | (Phase::Solid, Phase::Fluid)
     )
 }
 
-/// One constrained particle: its defect and its cross pairs `(j, ∇W_ij)`.
+/// One constrained particle: its defect and its corrected pairs `(j, ∇W_ij, cross)`, `cross`
+/// for a neighbour of the other phase.
 struct Row {
     i: usize,
+    /// The sign `s_i` of the flat contact's null vector `V_i s_i`: +1 fluid, −1 solid.
+    sign: f64,
     defect: [f64; 2],
-    pairs: Vec<(usize, f64, f64)>,
+    pairs: Vec<(usize, f64, f64, bool)>,
 }
 
-/// The multipliers λ (x and y parts, 0 off the contact) for the state `s`; `vol` is each
-/// particle's volume m/ρ and `contact` the contact states the pair loop uses.
+/// The multipliers λ (x and y parts, 0 off the contact) and the constrained flags (1 on the
+/// particles with a neighbour of the other phase) for the state `s`; `vol` is each particle's
+/// volume m/ρ and `contact` the contact states the pair loop uses.
 #[allow(clippy::too_many_arguments)]
 pub fn multipliers(
     props: &Props,
@@ -82,6 +114,7 @@ pub fn multipliers(
     contact_states: &[u8],
     lx: &mut [f64],
     ly: &mut [f64],
+    constrained: &mut [f64],
 ) {
     lx.fill(0.0);
     ly.fill(0.0);
@@ -93,35 +126,64 @@ pub fn multipliers(
                 && props.body[i] != props.body[j]
                 && contact_states[j] != contact::IN_CONTACT)
     };
+    // Each interacting neighbour j of i within the pair support, with x_ij and ∇W_ij.
+    let for_each_pair = |i: usize, visit: &mut dyn FnMut(usize, f64, f64, f64, f64)| {
+        grid.for_each_candidate(i, &s.x, &s.y, |j| {
+            if j == i || !interacts(i, j) {
+                return;
+            }
+            let dx = grid.dx(s.x[i], s.x[j]);
+            let dy = s.y[i] - s.y[j];
+            let r2 = dx * dx + dy * dy;
+            let h = 0.5 * (props.h[i] + props.h[j]);
+            let rs = Kernel::SUPPORT * h;
+            if r2 >= rs * rs || r2 == 0.0 {
+                return;
+            }
+            let f = kernel.dw_over_r(r2.sqrt(), h);
+            visit(j, dx, dy, dx * f, dy * f);
+        });
+    };
+    constrained.par_iter_mut().enumerate().for_each(|(i, on)| {
+        let mut cross = false;
+        let mut div_r = 0.0;
+        if props.phase[i] != Phase::Wall {
+            for_each_pair(i, &mut |j, dx, dy, gx, gy| {
+                cross |= across(props.phase[i], props.phase[j]);
+                div_r -= vol[j] * (dx * gx + dy * gy);
+            });
+        }
+        *on = if cross && div_r >= FREE_SURFACE_DIV_R {
+            1.0
+        } else {
+            0.0
+        };
+    });
+    let constrained = &*constrained;
     let rows: Vec<Row> = (0..s.len())
         .into_par_iter()
-        .filter_map(|i| {
-            if props.phase[i] == Phase::Wall {
-                return None;
-            }
+        .filter(|&i| constrained[i] != 0.0)
+        .map(|i| {
             let mut defect = [0.0, 0.0];
             let mut pairs = Vec::new();
-            grid.for_each_candidate(i, &s.x, &s.y, |j| {
-                if j == i || !interacts(i, j) {
-                    return;
-                }
-                let dx = grid.dx(s.x[i], s.x[j]);
-                let dy = s.y[i] - s.y[j];
-                let r2 = dx * dx + dy * dy;
-                let h = 0.5 * (props.h[i] + props.h[j]);
-                let rs = Kernel::SUPPORT * h;
-                if r2 >= rs * rs || r2 == 0.0 {
-                    return;
-                }
-                let f = kernel.dw_over_r(r2.sqrt(), h);
-                let (gx, gy) = (dx * f, dy * f);
+            for_each_pair(i, &mut |j, _, _, gx, gy| {
                 defect[0] += vol[j] * gx;
                 defect[1] += vol[j] * gy;
-                if corrected(props.phase[i], props.phase[j]) {
-                    pairs.push((j, gx, gy));
+                if constrained[j] != 0.0 {
+                    pairs.push((j, gx, gy, across(props.phase[i], props.phase[j])));
                 }
             });
-            (!pairs.is_empty()).then_some(Row { i, defect, pairs })
+            let sign = if props.phase[i] == Phase::Fluid {
+                1.0
+            } else {
+                -1.0
+            };
+            Row {
+                i,
+                sign,
+                defect,
+                pairs,
+            }
         })
         .collect();
     let m = rows.len();
@@ -147,9 +209,11 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
         .iter()
         .map(|r| {
             let (mut cx, mut cy) = (0.0, 0.0);
-            for &(j, gx, gy) in &r.pairs {
-                cx += vol[j] * gx;
-                cy += vol[j] * gy;
+            for &(j, gx, gy, cross) in &r.pairs {
+                if cross {
+                    cx += vol[j] * gx;
+                    cy += vol[j] * gy;
+                }
             }
             let l = cx.hypot(cy);
             if l > 0.0 {
@@ -171,25 +235,26 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
         .collect();
     let (mut s, mut vv, mut diag) = (0.0, 0.0, 0.0);
     for (k, r) in rows.iter().enumerate() {
-        let v = vol[r.i];
+        let v = vol[r.i] * r.sign;
         s += v * nd[k];
         vv += v * v;
-        for &(j, gx, gy) in &r.pairs {
+        for &(j, gx, gy, _) in &r.pairs {
             let c = vol[j] * (normals[k][0] * gx + normals[k][1] * gy);
             diag += c * c;
         }
     }
     let eps = REGULARISATION * diag / m as f64;
+
     let b: Vec<f64> = rows
         .iter()
         .enumerate()
-        .map(|(k, r)| -(nd[k] - s * vol[r.i] / vv))
+        .map(|(k, r)| -(nd[k] - s * vol[r.i] * r.sign / vv))
         .collect();
     let apply = |mu: &[f64], out: &mut [f64]| {
         for (k, r) in rows.iter().enumerate() {
             let (na, va) = (normals[k], vol[r.i]);
             let mut o = eps * mu[k];
-            for &(j, gx, gy) in &r.pairs {
+            for &(j, gx, gy, _) in &r.pairs {
                 let nj = nrm(j);
                 let muj = match slot[j] {
                     usize::MAX => 0.0,
