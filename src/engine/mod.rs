@@ -27,7 +27,7 @@ pub use job::{Job, JobResult};
 
 /// Version of the physics: part of every job's identity. Bump on any change that can alter
 /// results.
-pub const PHYSICS_VERSION: u32 = 24;
+pub const PHYSICS_VERSION: u32 = 25;
 
 /// Bad input: the field path and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
