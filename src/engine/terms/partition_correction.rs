@@ -54,12 +54,13 @@
 //!   +0.75 / −0.26 %, rock −0.30 / −0.97 %, no energy growth; ε = 10⁻¹ water +3.9 / +0.4 %,
 //!   rock +3.8 / +0.5 %, the energy growing 1.4 % at 100 m/s.
 //!
-//! Verified on the plane impact only (`tests/plane_impact_oracle.rs`), where it holds the
-//! contact-window peaks within 3 % from 0.25/0.125 mm. On a jet it is not yet an improvement:
-//! the paper's slot jet on elastic granite at 885 m/s (rock window peak in GPa at rock
-//! spacing 0.25 / 0.125 / 0.0625 mm) reads 1.71 / 1.64 / 1.43 with it and the shock switch,
-//! against 1.36 / 1.31 / 1.33 without either, the start-up overshoot the plane impact shows at
-//! 0.5/0.25 mm (+13 to +21 %) at first contact (docs/contact_next.md).
+//! Verified on the plane impact (`tests/plane_impact_oracle.rs`), where it holds the
+//! contact-window peaks within 3 % from 0.25/0.125 mm. On the paper's slot jet on elastic
+//! granite at 885 m/s it converges faster (rock window peak in GPa at rock spacing 0.25 /
+//! 0.125 / 0.0625 / 0.03125 mm: 1.71 / 1.64 / 1.43 / 1.42 with it and the shock switch,
+//! 1.36 / 1.31 / 1.33 / 1.44 with neither), but at the paper's spacing the coarse water's
+//! start-up overshoot, which the interface deficit otherwise offsets, makes it the larger
+//! error (docs/contact_next.md).
 //!
 //! Plane scenes (the r–z mirror images are not in the sums yet), either coupling (the
 //! interface stress uses the same pair gradient); the constraints are solved serially, in a
