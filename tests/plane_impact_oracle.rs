@@ -29,7 +29,7 @@
 
 mod common;
 
-use jetcut::engine::job::{Coupling, Numerics};
+use jetcut::engine::job::{Coupling, InterfaceViscosity, Numerics};
 use jetcut::engine::material::{EosKind, Fluid, FluidSpec, Solid};
 use jetcut::engine::oracle::{self, ImpactSolution};
 use jetcut::engine::scene::{PlaneImpact, SceneSpec};
@@ -393,6 +393,40 @@ fn partition_correction_monolithic() {
 #[test]
 fn partition_correction_interface_stress() {
     corrected_matrix(Coupling::InterfaceStress, 0.05);
+}
+
+/// `numerics.interface_viscosity = impedance`: with equal spacings of 0.5 mm (no spacing
+/// jump, so no interface layer to offset anything), the mean ρ̄c̄ of a water–rock pair's
+/// viscosity loads the rock at first contact beyond the exact value (linear water, 300 m/s:
+/// rock window peak +11.1 %, 0.7 µs after contact); the two-sided impedance 2Z_iZ_j/(Z_i + Z_j)
+/// of the acoustic contact solution keeps it within 3 % (+2.0 %), and at 0.25/0.25 mm both
+/// are within 3 %. Energy never grows.
+#[test]
+fn impedance_viscosity_has_no_first_contact_overshoot() {
+    let window = |viscosity: InterfaceViscosity, dx: f64| {
+        let numerics = Numerics {
+            interface_viscosity: viscosity,
+            ..Default::default()
+        };
+        let e = errors_with(EosKind::Linear, numerics, 300.0, dx, dx);
+        assert!(e.energy_growth < 1e-9, "{viscosity:?} {dx} mm: energy grew");
+        e.window()
+    };
+    let mean = window(InterfaceViscosity::Mean, 0.5);
+    let impedance = window(InterfaceViscosity::Impedance, 0.5);
+    let fine = window(InterfaceViscosity::Impedance, 0.25);
+    println!(
+        "0.5/0.5 mm window error: mean {mean:.4}, impedance {impedance:.4}; 0.25/0.25 mm {fine:.4}"
+    );
+    assert!(
+        mean > 0.08,
+        "the mean form's overshoot is gone ({mean:.4}): the check cannot fail"
+    );
+    assert!(impedance < 0.03, "impedance: window error {impedance:.4}");
+    assert!(
+        fine < 0.03,
+        "impedance at 0.25/0.25 mm: window error {fine:.4}"
+    );
 }
 
 /// The largest water row mean (particles grouped by their initial row) more than 1 mm above

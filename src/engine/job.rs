@@ -47,6 +47,27 @@ pub enum ViscosityExpansion {
     All,
 }
 
+/// The impedance the viscosity's linear term uses in a pair of two materials
+/// (`engine::terms::monaghan1992_viscosity`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InterfaceViscosity {
+    /// The pair's mean density times its mean sound speed, ρ̄c̄, as within one material
+    /// (Monaghan 1992).
+    #[default]
+    Mean,
+    /// The two-sided acoustic impedance 2Z_iZ_j/(Z_i + Z_j), Z = ρc, the dissipation of the
+    /// acoustic Riemann solution at a contact of two materials (Parshikov & Medin 2002):
+    /// 0.56 of the mean form's for water on granite.
+    Impedance,
+}
+
+impl InterfaceViscosity {
+    fn is_mean(&self) -> bool {
+        *self == InterfaceViscosity::Mean
+    }
+}
+
 /// How the pair terms of an axisymmetric (r–z) scene weight a pair (see
 /// `engine::scheme::Scheme::with_geometry`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -108,6 +129,12 @@ pub struct Numerics {
     /// Plane scenes only. Default false.
     #[serde(skip_serializing_if = "is_false")]
     pub partition_correction: bool,
+    /// The impedance of the viscosity's linear term between two materials: `mean` (default,
+    /// ρ̄c̄) or `impedance` (2Z_iZ_j/(Z_i + Z_j)). With `impedance` the plane impact's rock
+    /// window no longer overshoots at first contact where the water is coarse (0.5/0.5 mm,
+    /// 300 m/s: +2.0 % against +11.1 %).
+    #[serde(skip_serializing_if = "InterfaceViscosity::is_mean")]
+    pub interface_viscosity: InterfaceViscosity,
     /// Monaghan viscosity β. Default 2.
     pub viscosity_beta: f64,
     /// η²/h² in the viscosity denominator. Default 0.01.
@@ -159,6 +186,7 @@ impl Default for Numerics {
             viscosity_alpha: 1.0,
             viscosity_switch: false,
             partition_correction: false,
+            interface_viscosity: InterfaceViscosity::Mean,
             viscosity_beta: 2.0,
             viscosity_eta2_h2: 0.01,
             viscosity_expansion: ViscosityExpansion::Solid,

@@ -6,7 +6,7 @@
 
 use super::contact;
 use super::damage::{self, DamageModel, Stress};
-use super::job::{Coupling, Numerics, ViscosityExpansion};
+use super::job::{Coupling, InterfaceViscosity, Numerics, ViscosityExpansion};
 use super::kernel::Kernel;
 use super::lanes::Lanes;
 use super::material::Material;
@@ -107,6 +107,7 @@ impl Scheme {
                 eta2: num.viscosity_eta2_h2,
                 expansion,
                 switch: switched,
+                impedance: num.interface_viscosity == InterfaceViscosity::Impedance,
             })
         };
         let visc = viscosity(
