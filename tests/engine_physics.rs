@@ -390,7 +390,7 @@ fn vector_lanes_are_bit_identical() {
     let mut switched = paper(885.0, 0.2, 2.0);
     switched.numerics.viscosity_switch = true;
     jobs.push(switched);
-    // The partition correction (fluid–solid pairs, which take the scalar path).
+    // The partition correction (its pairs take both the scalar and the vector path).
     let mut corrected = paper(885.0, 0.2, 2.0);
     corrected.numerics.partition_correction = true;
     jobs.push(corrected);

@@ -1,5 +1,5 @@
 //! Verification 1: the periodic plane impact reproduces the exact 1D impact solution
-//! (Rankine–Hugoniot shock in the water, elastic impedance ρ_s c_p in the rock) on both
+//! (Rankine–Hugoniot shock in the water, the rock's own elastic shock: `engine::oracle`) on both
 //! sides of the interface, for every water EOS and both coupling modes, at 100, 300, 885,
 //! 1234 and 2000 m/s (the threshold region to beyond the paper's jet).
 //!
@@ -321,7 +321,7 @@ fn mie_gruneisen_interface_stress() {
 /// The partition correction (`numerics.partition_correction`) with the shock switch
 /// (`numerics.viscosity_switch`), for `coupling`: every case of the matrix at water/rock
 /// 0.25/0.125 mm has its contact-window peaks within `tol` of the exact value (without the
-/// correction the monolithic rock window reads −3.3 to −4.2 % at 100–300 m/s, the interface
+/// correction the monolithic rock window reads −3.2 to −4.2 % at 100–300 m/s, the interface
 /// layer), band means within `tol`, the worse window error smaller than at 0.5/0.25 mm where
 /// that level misses `tol`, and energy never grows.
 fn corrected_matrix(coupling: Coupling, tol: f64) {
@@ -357,7 +357,7 @@ fn corrected_matrix(coupling: Coupling, tol: f64) {
                     f.rock * 100.0
                 ),
             );
-            // Where 0.5/0.25 mm misses the tolerance (monolithic: the rock window +13 to
+            // Where 0.5/0.25 mm misses the tolerance (monolithic: the rock window +12 to
             // +21 % at 100–2000 m/s for linear water, at 100–300 m/s for the others: a
             // start-up transient of the corrected layer, as deep as the window there)
             // refinement must bring the error down.
@@ -399,8 +399,8 @@ fn partition_correction_interface_stress() {
 /// jump, so no interface layer to offset anything), the mean ρ̄c̄ of a water–rock pair's
 /// viscosity loads the rock at first contact beyond the exact value (linear water, 300 m/s:
 /// rock window peak +11.1 %, 0.7 µs after contact); the two-sided impedance 2Z_iZ_j/(Z_i + Z_j)
-/// of the acoustic contact solution keeps it within 3 % (+2.0 %), and at 0.25/0.25 mm both
-/// are within 3 %. Energy never grows.
+/// of the acoustic contact solution keeps it within 3 % (+2.0 %), as at 0.25/0.25 mm
+/// (−1.8 %). Energy never grows.
 #[test]
 fn impedance_viscosity_has_no_first_contact_overshoot() {
     let window = |viscosity: InterfaceViscosity, dx: f64| {

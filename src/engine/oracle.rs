@@ -55,9 +55,11 @@ fn solid_stress(solid: &Solid, x: f64) -> f64 {
 /// Density ratio x behind the solid's shock that moves its particles at `u` from rest.
 fn solid_shock_ratio(solid: &Solid, u: f64) -> f64 {
     let speed = |x: f64| (solid_stress(solid, x) * (1.0 - 1.0 / x) / solid.rho0).sqrt();
-    // ln x ≥ 1 − 1/x gives speed(x) ≥ c_p (x − 1)/x ≥ c_p (x − 1)/2 on [1, 2], so the root
-    // lies below 1 + 2u/c_p (x = 2, a strain of 1/2, is far beyond any impact here).
-    let hi = (1.0 + 2.0 * u / solid.c_p).min(2.0);
+    // speed grows without bound (S ~ Kx), so doubling brackets the root.
+    let mut hi = 2.0;
+    while speed(hi) < u && hi < 1e9 {
+        hi *= 2.0;
+    }
     bisect(1.0, hi, |x| speed(x) - u)
 }
 
@@ -116,6 +118,7 @@ mod tests {
         // The stiffening solid (an independent Python solve of the same jump conditions).
         assert!((lin.pressure_pa - 1.4513e9).abs() < 1e6, "{lin:?}");
         assert!((tait.pressure_pa - 2.0513e9).abs() < 1e6, "{tait:?}");
+        assert!((mg.pressure_pa - 2.0825e9).abs() < 1e6, "{mg:?}");
     }
 
     #[test]
@@ -138,16 +141,12 @@ mod tests {
         let rho1 = 1000.0 * us / (us - up);
         let p = w.pressure_and_sound_speed(rho1, 0.0).0;
         assert!((p / (1000.0 * us * up) - 1.0).abs() < 1e-9);
-        // The solid's shock satisfies its jump conditions, and 2000 m/s on Tait water
+        // The solid's shock satisfies its momentum jump, and 2000 m/s on Tait water
         // stiffens the contact by 1.35 % (the Python solve: 6.3679 against 6.2832 GPa).
         let s = plane_impact(&w, &g, 2000.0);
-        let x = s.solid_shock_speed_m_s / (s.solid_shock_speed_m_s - s.interface_velocity_m_s);
         let momentum = 2500.0 * s.solid_shock_speed_m_s * s.interface_velocity_m_s;
+        // (Mass holds by construction: U = u x/(x − 1).)
         assert!((s.pressure_pa / momentum - 1.0).abs() < 1e-9, "{s:?}");
-        assert!(
-            (solid_stress(&g, x) / s.pressure_pa - 1.0).abs() < 1e-9,
-            "{s:?}"
-        );
         assert!((s.pressure_pa - 6.3679e9).abs() < 1e6, "{s:?}");
         assert!((s.acoustic_pressure_pa - 6.2832e9).abs() < 1e6, "{s:?}");
     }

@@ -68,8 +68,9 @@ pub struct Derived {
     /// ([`crate::engine::terms::partition_correction`]); zeros and unread without it.
     pub lambda_x: Vec<f64>,
     pub lambda_y: Vec<f64>,
-    /// With the partition correction: 1 on the constrained particles (those with neighbours
-    /// of the other phase), 0 elsewhere; a pair is corrected where both are constrained.
+    /// With the partition correction: 1 on the constrained particles (a neighbour of the other
+    /// phase and no free surface within the support, ∇·r ≥ 1.5), 0 elsewhere; a pair is
+    /// corrected where both are constrained.
     pub constrained: Vec<f64>,
 }
 

@@ -8,7 +8,8 @@
 //! (The paper writes `+Π δ` inside eq. 7; with Π ≥ 0 for approaching pairs the dissipative
 //! sign is the one used here.)
 //!
-//! With `impedance` (`numerics.interface_viscosity`), a pair of two materials takes the
+//! With `impedance` (`numerics.interface_viscosity`), a pair of two materials (fluid–solid,
+//! fluid–wall, and solids of different materials) takes the
 //! two-sided acoustic impedance in the linear term: `ρ̄c̄ → Z_h = 2 Z_i Z_j/(Z_i + Z_j)`,
 //! Z = ρc, i.e. `Π_ij = (−α Z_h φ_ij ρ̄_ij/(ρ_i ρ_j) + β φ_ij²)/ρ̄_ij`. Within one material
 //! `α c̄ φ/ρ̄` is the acoustic Riemann solution's dissipation ½ρc Δu per pair; at a contact of

@@ -1,7 +1,7 @@
 //! Partition correction of the pair gradients at a fluid–solid contact
 //! (`numerics.partition_correction`): symmetric factors on the gradients of the pairs near the
 //! contact that make the kernel's partition of unity hold across it, `n_i·Σ_j V_j ∇̃W_ij = 0`,
-//! on every particle with neighbours of the other phase (n_i its contact normal).
+//! on every constrained particle (below; n_i its contact normal).
 //!
 //! Why: where water and rock of different spacings meet, a pair kernel of the mean smoothing
 //! length leaves the sums `D_i = Σ_j V_j ∇W_ij` of the particles within a support of the
@@ -24,8 +24,9 @@
 //! the least-norm change of those pairs' factors (`min Σ (f_ij − 1)²`) that meets the
 //! constraints; every other pair keeps its gradient. `f_ij = f_ji`, so every pair force stays
 //! antisymmetric (momentum exact), and the continuity and stress rates use the same gradient,
-//! so the pair's work stays stored. `n_i` is the direction of i's partition sum over the
-//! other phase alone (the contact's normal): only that component is constrained, so a free
+//! so the pair's work stays stored. `n_i` is the direction of i's partition sum over its
+//! constrained neighbours of the other phase (the contact's normal; a particle whose
+//! neighbours across the contact all sit at a free surface gets n = 0 and no correction): only that component is constrained, so a free
 //! surface across it, as at the edge of a jet on rock, keeps its traction (constraining the
 //! whole vector zeroed it too: the paper case's cut came out 14 mm wide instead of 6.5, with
 //! energy growth 2.3e-4).
@@ -103,7 +104,8 @@ struct Row {
 }
 
 /// The multipliers λ (x and y parts, 0 off the contact) and the constrained flags (1 on the
-/// particles with a neighbour of the other phase) for the state `s`; `vol` is each particle's
+/// particles with a neighbour of the other phase and ∇·r ≥ [`FREE_SURFACE_DIV_R`]) for the
+/// state `s`; `vol` is each particle's
 /// volume m/ρ and `contact` the contact states the pair loop uses.
 #[allow(clippy::too_many_arguments)]
 pub fn multipliers(
