@@ -411,6 +411,11 @@ impl CellGrid {
         self.periodic.is_some()
     }
 
+    /// The periodic x-interval, if x wraps.
+    pub fn periodic(&self) -> Option<Periodic> {
+        self.periodic
+    }
+
     /// The period in x, if periodic.
     pub fn period(&self) -> Option<f64> {
         self.periodic.map(|p| p.length)

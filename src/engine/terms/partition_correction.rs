@@ -147,10 +147,11 @@ pub fn multipliers(
             visit(j, dx, dy, dx * f, dy * f);
         });
     };
+    let near = near_other_phase(props, s, grid);
     constrained.par_iter_mut().enumerate().for_each(|(i, on)| {
         let mut cross = false;
         let mut div_r = 0.0;
-        if props.phase[i] != Phase::Wall {
+        if near[i] {
             for_each_pair(i, &mut |j, dx, dy, gx, gy| {
                 cross |= across(props.phase[i], props.phase[j]);
                 div_r -= vol[j] * (dx * gx + dy * gy);
@@ -198,6 +199,88 @@ pub fn multipliers(
         lx[row.i] = mu * nrm[0];
         ly[row.i] = mu * nrm[1];
     }
+}
+
+/// Whether each particle may have a neighbour of the other phase (fluid against solid): its
+/// cell, of side the largest pair support, or one of the eight around it holds a particle of
+/// the other phase. A superset of the particles that have one, found without a neighbour
+/// walk, so the exact test runs only near the contact. Walls are never in it.
+fn near_other_phase(props: &Props, s: &State, grid: &CellGrid) -> Vec<bool> {
+    let n = s.len();
+    let side = |p: Phase| match p {
+        Phase::Fluid => 1u8,
+        Phase::Solid => 2u8,
+        _ => 0u8,
+    };
+    let h_max = props.h.iter().fold(0.0f64, |a, &b| a.max(b));
+    let support = Kernel::SUPPORT * h_max;
+    let (mut y0, mut y1, mut x0, mut x1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for i in 0..n {
+        if side(props.phase[i]) != 0 {
+            (y0, y1) = (y0.min(s.y[i]), y1.max(s.y[i]));
+            (x0, x1) = (x0.min(s.x[i]), x1.max(s.x[i]));
+        }
+    }
+    let all = || (0..n).map(|i| side(props.phase[i]) != 0).collect();
+    if !(support > 0.0 && y1 >= y0 && x1 >= x0) {
+        return all();
+    }
+    let ny = ((y1 - y0) / support) as usize + 1;
+    // Periodic x: whole columns of the period, each at least a support wide, wrapping.
+    let (nx, col): (usize, Box<dyn Fn(f64) -> usize + Sync>) = match grid.periodic() {
+        Some(p) => {
+            let nx = ((p.length / support) as usize).max(1);
+            let w = p.length / nx as f64;
+            (
+                nx,
+                Box::new(move |x: f64| {
+                    (((x - p.x0).rem_euclid(p.length) / w) as usize).min(nx - 1)
+                }),
+            )
+        }
+        None => (
+            ((x1 - x0) / support) as usize + 1,
+            Box::new(move |x: f64| ((x - x0) / support) as usize),
+        ),
+    };
+    if nx.saturating_mul(ny) > 16 * n + 4096 {
+        return all();
+    }
+    let periodic = grid.periodic().is_some();
+    let row = |y: f64| (((y - y0) / support) as usize).min(ny - 1);
+    let mut mask = vec![0u8; nx * ny];
+    for i in 0..n {
+        let b = side(props.phase[i]);
+        if b != 0 {
+            mask[row(s.y[i]) * nx + col(s.x[i]).min(nx - 1)] |= b;
+        }
+    }
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let other = 3 - side(props.phase[i]);
+            if other == 3 {
+                return false;
+            }
+            let (r, c) = (row(s.y[i]), col(s.x[i]).min(nx - 1));
+            for rr in r.saturating_sub(1)..=(r + 1).min(ny - 1) {
+                for dc in [-1i64, 0, 1] {
+                    let cc = c as i64 + dc;
+                    let cc = if periodic {
+                        cc.rem_euclid(nx as i64)
+                    } else if cc < 0 || cc >= nx as i64 {
+                        continue;
+                    } else {
+                        cc
+                    };
+                    if mask[rr * nx + cc as usize] & other != 0 {
+                        return true;
+                    }
+                }
+            }
+            false
+        })
+        .collect()
 }
 
 /// The multipliers μ along each constrained particle's contact normal n (the direction of its
@@ -253,8 +336,10 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
         .enumerate()
         .map(|(k, r)| -(nd[k] - s * vol[r.i] * r.sign / vv))
         .collect();
+    // Each row's product on its own: the same sums in the same order for any thread count.
     let apply = |mu: &[f64], out: &mut [f64]| {
-        for (k, r) in rows.iter().enumerate() {
+        out.par_iter_mut().enumerate().for_each(|(k, out_k)| {
+            let r = &rows[k];
             let (na, va) = (normals[k], vol[r.i]);
             let mut o = eps * mu[k];
             for &(j, gx, gy, _) in &r.pairs {
@@ -267,8 +352,8 @@ fn solve(rows: &[Row], n: usize, vol: &[f64]) -> (Vec<f64>, Vec<[f64; 2]>) {
                 let t = mu[k] * vol[j] * ca - muj * va * (nj[0] * gx + nj[1] * gy);
                 o += vol[j] * ca * t;
             }
-            out[k] = o;
-        }
+            *out_k = o;
+        });
     };
     let dot = |a: &[f64], c: &[f64]| -> f64 { a.iter().zip(c).map(|(x, y)| x * y).sum() };
     let mut x = vec![0.0; m];
