@@ -23,7 +23,9 @@
 //!   spacings (at 885 m/s the top rock rows read 0.51 and 0.87 of the bulk −σyy); that layer's
 //!   share of the window is first order in the spacing. Tolerance 3 % (5 % for interface
 //!   stress) at 0.25/0.125 mm, or, where that level misses it, at 0.125/0.0625 mm with the
-//!   error shrinking on the way; the larger of the two sides' errors must shrink from
+//!   error shrinking on the way (that third level runs in `window_peaks_one_level_finer`,
+//!   ignored in CI for its 8 min of CPU; CI holds the missing cases within 1.5 times the
+//!   tolerance at 0.25/0.125 mm); the larger of the two sides' errors must shrink from
 //!   0.5/0.25 mm; and each peak must be an inside-the-run value, not a still-rising window's:
 //!   the window mean reaches 98 % of its peak within the first three quarters of the run.
 
@@ -184,8 +186,11 @@ fn errors_with(
     e
 }
 
-/// Every velocity of the matrix: all failures are collected and reported together.
-fn check(eos: EosKind, coupling: Coupling) {
+/// Every velocity of the matrix: all failures are collected and reported together. With
+/// `finer`, each case whose window peaks miss the tolerance at 0.25/0.125 mm also runs at
+/// 0.125/0.0625 mm, where they must be within it (`cargo test --release -- --ignored`: about
+/// 8 min of CPU, so CI checks the two coarser levels only).
+fn check(eos: EosKind, coupling: Coupling, finer: bool) {
     let mut failures = Vec::new();
     for v in VELOCITIES {
         let c = errors(eos, coupling, v, 0.5, 0.25);
@@ -258,7 +263,16 @@ fn check(eos: EosKind, coupling: Coupling) {
             );
         };
         plateau(&f, "0.25/0.125 mm");
-        if f.window() > tol {
+        fail(
+            f.window() < 1.5 * tol,
+            format!(
+                "window peaks water {:+.2} %, rock {:+.2} % at 0.25/0.125 mm, beyond 1.5 times \
+                 the tolerance",
+                f.window_water * 100.0,
+                f.window_rock * 100.0
+            ),
+        );
+        if finer && f.window() > tol {
             let ff = errors(eos, coupling, v, 0.125, 0.0625);
             let mut fail = |ok: bool, what: String| {
                 if !ok {
@@ -295,27 +309,38 @@ fn check(eos: EosKind, coupling: Coupling) {
 
 #[test]
 fn linear_monolithic() {
-    check(EosKind::Linear, Coupling::Monolithic);
+    check(EosKind::Linear, Coupling::Monolithic, false);
 }
 #[test]
 fn tait_monolithic() {
-    check(EosKind::Tait, Coupling::Monolithic);
+    check(EosKind::Tait, Coupling::Monolithic, false);
 }
 #[test]
 fn mie_gruneisen_monolithic() {
-    check(EosKind::MieGruneisen, Coupling::Monolithic);
+    check(EosKind::MieGruneisen, Coupling::Monolithic, false);
 }
 #[test]
 fn linear_interface_stress() {
-    check(EosKind::Linear, Coupling::InterfaceStress);
+    check(EosKind::Linear, Coupling::InterfaceStress, false);
 }
 #[test]
 fn tait_interface_stress() {
-    check(EosKind::Tait, Coupling::InterfaceStress);
+    check(EosKind::Tait, Coupling::InterfaceStress, false);
 }
 #[test]
 fn mie_gruneisen_interface_stress() {
-    check(EosKind::MieGruneisen, Coupling::InterfaceStress);
+    check(EosKind::MieGruneisen, Coupling::InterfaceStress, false);
+}
+
+/// The matrix with the third level for the window peaks that miss at 0.25/0.125 mm.
+#[test]
+#[ignore]
+fn window_peaks_one_level_finer() {
+    for coupling in [Coupling::Monolithic, Coupling::InterfaceStress] {
+        for eos in [EosKind::Linear, EosKind::Tait, EosKind::MieGruneisen] {
+            check(eos, coupling, true);
+        }
+    }
 }
 
 /// The partition correction (`numerics.partition_correction`) with the shock switch
