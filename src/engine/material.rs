@@ -232,9 +232,10 @@ impl Fluid {
     }
 
     /// Stored compression energy per unit mass `u(ρ) = ∫_{ρ0}^{ρ} p(ρ')/ρ'² dρ'` with the
-    /// cut-off pressure: below ρ_cav, `u(ρ_cav) + p_cav (1/ρ_cav − 1/ρ)`.
+    /// cut-off pressure: below ρ_cav, `u(ρ_cav) + p_cav (1/ρ_cav − 1/ρ)` (ρ_cav is 0 for an
+    /// EOS whose pressure depends on the internal energy, so that branch never runs there).
     pub fn compression_energy(&self, rho: f64) -> f64 {
-        if rho < self.rho_cav && !self.eos.needs_energy() {
+        if rho < self.rho_cav {
             self.eos
                 .compression_energy(self.rho0, self.c0, self.rho_cav)
                 + self.p_cav * (1.0 / self.rho_cav - 1.0 / rho)

@@ -31,8 +31,10 @@ impl PairTerm for DensityDiffusion {
         let xdw = -(p.dx * p.gx + p.dy * p.gy);
         let psi = L::splat(2.0) * (rj - ri) * xdw / (p.r * p.r + L::splat(0.01) * p.h * p.h);
         let c0 = self.c0[p.material_i() as usize];
+        // Plane scenes only: an axisymmetric job with density diffusion is refused
+        // (`Job::validate`), so no ring-mass pair weight enters here.
+        debug_assert!(!p.ring());
         let v = L::splat(self.delta) * p.h * L::splat(c0) * psi * p.of_j(Col::Vol);
-        let v = if p.ring() { v * p.q } else { v };
         c.drho = c.drho + L::select(p.same_material, v, L::splat(0.0));
     }
 }
