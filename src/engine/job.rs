@@ -126,7 +126,8 @@ pub struct Numerics {
     /// unity holds across it (`engine::terms::partition_correction`): the contact-window peaks
     /// then lose the first-order error of the layer where water and rock of different spacings
     /// meet (verified on the plane impact from water/rock 0.25/0.125 mm, either coupling).
-    /// Plane scenes only. Default false.
+    /// Plane scenes only. Default false: on jets from about 1600 m/s (paper case) it lets the
+    /// jet's edge interpenetrate the rock, and the guard stops the job (README, Known limits).
     #[serde(skip_serializing_if = "is_false")]
     pub partition_correction: bool,
     /// The impedance of the viscosity's linear term between two materials: `mean` (default,
