@@ -24,7 +24,7 @@
 //!   share of the window is first order in the spacing. Tolerance 3 % (5 % for interface
 //!   stress) at 0.25/0.125 mm, or, where that level misses it, at 0.125/0.0625 mm with the
 //!   error shrinking on the way (that third level runs in `window_peaks_one_level_finer`,
-//!   ignored in CI for its 8 min of CPU; CI holds the missing cases within 1.5 times the
+//!   ignored in CI: 8.4 min on 2 cores; CI holds the missing cases within 1.5 times the
 //!   tolerance at 0.25/0.125 mm); the larger of the two sides' errors must shrink from
 //!   0.5/0.25 mm; and each peak must be an inside-the-run value, not a still-rising window's:
 //!   the window mean reaches 98 % of its peak within the first three quarters of the run.
@@ -189,7 +189,7 @@ fn errors_with(
 /// Every velocity of the matrix: all failures are collected and reported together. With
 /// `finer`, each case whose window peaks miss the tolerance at 0.25/0.125 mm also runs at
 /// 0.125/0.0625 mm, where they must be within it (`cargo test --release -- --ignored`: about
-/// 8 min of CPU, so CI checks the two coarser levels only).
+/// 8.4 min on 2 cores, so CI checks the two coarser levels only).
 fn check(eos: EosKind, coupling: Coupling, finer: bool) {
     let mut failures = Vec::new();
     for v in VELOCITIES {
