@@ -23,9 +23,9 @@
 //!   spacings (at 885 m/s the top rock rows read 0.51 and 0.87 of the bulk −σyy); that layer's
 //!   share of the window is first order in the spacing. Tolerance 3 % (5 % for interface
 //!   stress) at 0.25/0.125 mm, or, where that level misses it, at 0.125/0.0625 mm with the
-//!   error shrinking on the way (that third level runs in `window_peaks_one_level_finer`,
-//!   ignored in CI: 8.4 min on 2 cores; CI holds the missing cases within 1.5 times the
-//!   tolerance at 0.25/0.125 mm); the larger of the two sides' errors must shrink from
+//!   error shrinking on the way (CI runs that third level for the worst miss of each EOS and
+//!   coupling and holds the others within 1.5 times the tolerance at 0.25/0.125 mm; every
+//!   miss: `window_peaks_one_level_finer`, ignored, 8.4 min on 2 cores); the larger of the two sides' errors must shrink from
 //!   0.5/0.25 mm; and each peak must be an inside-the-run value, not a still-rising window's:
 //!   the window mean reaches 98 % of its peak within the first three quarters of the run.
 
@@ -186,12 +186,18 @@ fn errors_with(
     e
 }
 
-/// Every velocity of the matrix: all failures are collected and reported together. With
-/// `finer`, each case whose window peaks miss the tolerance at 0.25/0.125 mm also runs at
-/// 0.125/0.0625 mm, where they must be within it (`cargo test --release -- --ignored`: about
-/// 8.4 min on 2 cores, so CI checks the two coarser levels only).
-fn check(eos: EosKind, coupling: Coupling, finer: bool) {
+/// Every velocity of the matrix: all failures are collected and reported together. The
+/// worst case whose window peaks miss the tolerance at 0.25/0.125 mm also runs at
+/// 0.125/0.0625 mm, where they must be within it; with `all_finer` every such case does
+/// (`cargo test --release -- --ignored`: 8.4 min on 2 cores, too long for CI).
+fn check(eos: EosKind, coupling: Coupling, all_finer: bool) {
+    let tol = if coupling == Coupling::InterfaceStress {
+        0.05
+    } else {
+        0.03
+    };
     let mut failures = Vec::new();
+    let mut misses: Vec<(f64, Errors)> = Vec::new();
     for v in VELOCITIES {
         let c = errors(eos, coupling, v, 0.5, 0.25);
         let f = errors(eos, coupling, v, 0.25, 0.125);
@@ -239,11 +245,6 @@ fn check(eos: EosKind, coupling: Coupling, finer: bool) {
             ),
         );
         // Contact-window peaks.
-        let tol = if coupling == Coupling::InterfaceStress {
-            0.05
-        } else {
-            0.03
-        };
         fail(
             f.window() < c.window(),
             format!(
@@ -272,33 +273,41 @@ fn check(eos: EosKind, coupling: Coupling, finer: bool) {
                 f.window_rock * 100.0
             ),
         );
-        if finer && f.window() > tol {
-            let ff = errors(eos, coupling, v, 0.125, 0.0625);
-            let mut fail = |ok: bool, what: String| {
-                if !ok {
-                    failures.push(format!("{v} m/s: {what}"));
-                }
-            };
-            fail(
-                ff.window() <= tol && ff.window() < f.window(),
-                format!(
-                    "window peaks off by water {:+.2} %, rock {:+.2} % at 0.25/0.125 mm and \
-                     water {:+.2} %, rock {:+.2} % at 0.125/0.0625 mm",
-                    f.window_water * 100.0,
-                    f.window_rock * 100.0,
-                    ff.window_water * 100.0,
-                    ff.window_rock * 100.0
-                ),
-            );
-            fail(
-                ff.plateau_water >= 0.98 && ff.plateau_rock >= 0.98,
-                format!(
-                    "0.125/0.0625 mm: a window peak is still rising at the end (water {:.3}, \
-                     rock {:.3})",
-                    ff.plateau_water, ff.plateau_rock
-                ),
-            );
+        if f.window() > tol {
+            misses.push((v, f));
         }
+    }
+    if !all_finer {
+        // The worst miss only.
+        misses.sort_by(|a, b| b.1.window().total_cmp(&a.1.window()));
+        misses.truncate(1);
+    }
+    for (v, f) in misses {
+        let ff = errors(eos, coupling, v, 0.125, 0.0625);
+        let mut fail = |ok: bool, what: String| {
+            if !ok {
+                failures.push(format!("{v} m/s: {what}"));
+            }
+        };
+        fail(
+            ff.window() <= tol && ff.window() < f.window(),
+            format!(
+                "window peaks off by water {:+.2} %, rock {:+.2} % at 0.25/0.125 mm and \
+                 water {:+.2} %, rock {:+.2} % at 0.125/0.0625 mm",
+                f.window_water * 100.0,
+                f.window_rock * 100.0,
+                ff.window_water * 100.0,
+                ff.window_rock * 100.0
+            ),
+        );
+        fail(
+            ff.plateau_water >= 0.98 && ff.plateau_rock >= 0.98,
+            format!(
+                "0.125/0.0625 mm: a window peak is still rising at the end (water {:.3}, \
+                 rock {:.3})",
+                ff.plateau_water, ff.plateau_rock
+            ),
+        );
     }
     assert!(
         failures.is_empty(),

@@ -227,32 +227,30 @@ fn near_other_phase(props: &Props, s: &State, grid: &CellGrid) -> Vec<bool> {
     }
     let ny = ((y1 - y0) / support) as usize + 1;
     // Periodic x: whole columns of the period, each at least a support wide, wrapping.
-    let (nx, col): (usize, Box<dyn Fn(f64) -> usize + Sync>) = match grid.periodic() {
+    let periodic = grid.periodic();
+    let (nx, w) = match periodic {
         Some(p) => {
             let nx = ((p.length / support) as usize).max(1);
-            let w = p.length / nx as f64;
-            (
-                nx,
-                Box::new(move |x: f64| {
-                    (((x - p.x0).rem_euclid(p.length) / w) as usize).min(nx - 1)
-                }),
-            )
+            (nx, p.length / nx as f64)
         }
-        None => (
-            ((x1 - x0) / support) as usize + 1,
-            Box::new(move |x: f64| ((x - x0) / support) as usize),
-        ),
+        None => (((x1 - x0) / support) as usize + 1, support),
     };
     if nx.saturating_mul(ny) > 16 * n + 4096 {
         return all();
     }
-    let periodic = grid.periodic().is_some();
+    let col = |x: f64| {
+        let u = match periodic {
+            Some(p) => (x - p.x0).rem_euclid(p.length),
+            None => x - x0,
+        };
+        ((u / w) as usize).min(nx - 1)
+    };
     let row = |y: f64| (((y - y0) / support) as usize).min(ny - 1);
     let mut mask = vec![0u8; nx * ny];
     for i in 0..n {
         let b = side(props.phase[i]);
         if b != 0 {
-            mask[row(s.y[i]) * nx + col(s.x[i]).min(nx - 1)] |= b;
+            mask[row(s.y[i]) * nx + col(s.x[i])] |= b;
         }
     }
     (0..n)
@@ -262,11 +260,11 @@ fn near_other_phase(props: &Props, s: &State, grid: &CellGrid) -> Vec<bool> {
             if other == 3 {
                 return false;
             }
-            let (r, c) = (row(s.y[i]), col(s.x[i]).min(nx - 1));
+            let (r, c) = (row(s.y[i]), col(s.x[i]));
             for rr in r.saturating_sub(1)..=(r + 1).min(ny - 1) {
                 for dc in [-1i64, 0, 1] {
                     let cc = c as i64 + dc;
-                    let cc = if periodic {
+                    let cc = if periodic.is_some() {
                         cc.rem_euclid(nx as i64)
                     } else if cc < 0 || cc >= nx as i64 {
                         continue;
